@@ -1,0 +1,24 @@
+"""ancf_model: thin ANCF beams (absolute nodal coordinate formulation).
+
+After Dmitrochenko, J. Comput. Appl. Math. 215 (2008) 368-377,
+doi:10.1016/j.cam.2006.04.063.  Equations of motion
+``M q'' + Q_int(q, q') = Q_ext(t, q)`` with a constant mass matrix; the
+elastic forces are the only nonlinear term.
+
+Conventions: SI units; node indices 0-based (-1 is the tip); node-major
+coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
+:mod:`ancf_model.elements.base` for the strain models and residual sign.
+"""
+from .loads import Loading
+from .mesh import BeamMesh
+from .model import Model, beam_from_nodes, build_model, straight_beam
+from .solvers.dynamics import GeneralizedAlpha
+from .solvers.eigen import eigen_modes, natural_frequencies
+from .solvers.simulate import SimulationResult, simulate
+from .solvers.static import StaticResult, solve_static
+from .state import State
+
+__all__ = ["BeamMesh", "GeneralizedAlpha", "Loading", "Model", "SimulationResult", "State",
+           "StaticResult", "beam_from_nodes", "build_model", "eigen_modes",
+           "natural_frequencies", "simulate", "solve_static", "straight_beam"]
+__version__ = "0.1.0"

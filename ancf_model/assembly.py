@@ -1,0 +1,187 @@
+"""Assembly: element kernels -> global vectors, reduced banded/sparse matrices.
+
+All kernels work on every element and quadrature point at once.  Element
+matrices are mapped into the *reduced* system (``q = q_fixed + T z``, see
+:mod:`ancf_model.dofs`) through a pattern computed once per model, so a
+matrix assembly is one ``bincount``.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.lib.stride_tricks import sliding_window_view
+
+from .elements.base import axial_strain
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """Fixed map from element-matrix entries to reduced matrix storage."""
+
+    sel: np.ndarray        # entries of the flattened element matrices kept
+    rows: np.ndarray       # reduced row of each kept entry
+    cols: np.ndarray       # reduced column of each kept entry
+    coef: np.ndarray       # T[i, I] * T[j, J] of each kept entry
+    band_sel: np.ndarray   # kept entries in the upper band (rows <= cols)
+    band_flat: np.ndarray  # flat index into the (u + 1, n_red) band array
+    u: int                 # number of super-diagonals
+    n_red: int
+
+
+def make_pattern(n_elements: int, dim: int, target, coef) -> Pattern:
+    """Precompute the reduced assembly pattern for a chain of beam elements."""
+    ned = 4 * dim
+    index = 2 * dim * np.arange(n_elements)[:, None] + np.arange(ned)
+    rows = np.broadcast_to(index[:, :, None], (n_elements, ned, ned)).ravel()
+    cols = np.broadcast_to(index[:, None, :], (n_elements, ned, ned)).ravel()
+    r, c = target[rows], target[cols]
+    sel = np.flatnonzero((r >= 0) & (c >= 0))
+    r, c = r[sel], c[sel]
+    k = coef[rows[sel]] * coef[cols[sel]]
+    nz = k != 0.0
+    sel, r, c, k = sel[nz], r[nz], c[nz], k[nz]
+    n_red = int(target.max()) + 1
+    u = int(np.max(c - r))
+    upper = np.flatnonzero(r <= c)
+    flat = (u + r[upper] - c[upper]) * n_red + c[upper]
+    return Pattern(sel, r, c, k, upper, flat, u, n_red)
+
+
+def element_vectors(q: np.ndarray, dim: int) -> np.ndarray:
+    """Element nodal vectors of a chain, (n_elements, 4, dim), a view of ``q``."""
+    return sliding_window_view(q.reshape(-1, dim), (4, dim))[::2, 0]
+
+
+def gather(model, q: np.ndarray) -> np.ndarray:
+    """Element nodal vectors ``(r_a, r'_a, r_b, r'_b)``, (n_elements, 4, dim)."""
+    return element_vectors(q, model.dim)
+
+
+def scatter(model, fe: np.ndarray) -> np.ndarray:
+    """Sum element vectors (n_elements, 4, dim) into a global vector."""
+    out = np.zeros((model.n_nodes, 2, model.dim), dtype=fe.dtype)
+    out[:-1] += fe[:, :2]
+    out[1:] += fe[:, 2:]
+    return out.ravel()
+
+
+def _split(model, x: np.ndarray):
+    na, nb = model.n_gauss
+    return x[:, :na], x[:, na:na + nb], x[:, na + nb:]
+
+
+def element_kernels(model, q: np.ndarray, order: int = 1):
+    """Strain energy, internal forces and (order 2) stiffness per element.
+
+    Parameters
+    ----------
+    model : Model
+    q : ndarray, shape (n_dof,)
+        Nodal coordinates [m, 1]; may be complex (complex-step tests).
+    order : {0, 1, 2}
+
+    Returns
+    -------
+    energy : ndarray, shape (n_elements,)
+        Strain energy per element [J].
+    fe : ndarray, shape (n_elements, 4, dim), if ``order >= 1``
+        Elastic forces ``dU/de`` [N].
+    ke : ndarray, shape (n_elements, 4 dim, 4 dim), if ``order >= 2``
+        Tangent stiffness ``d fe / de``.
+    """
+    kern = model.kernels
+    a_ax, a_b, b_b = _split(model, model.G @ gather(model, q))
+    ax = axial_strain(a_ax, model.strain, order)
+    de = ax[0] - model.eps0
+    bend = kern.bending_energy(a_b, b_b, model.k0, model.strain, order)
+    ea_w, ei_w = model.EA * model.wa, model.EI * model.wb
+    energy = 0.5 * np.sum(ea_w * de * de, axis=1) + np.sum(ei_w * bend[0], axis=1)
+    if order == 0:
+        return (energy,)
+    d = model.dim
+    gb = ei_w[..., None] * bend[1]
+    stack = np.concatenate(((ea_w * de)[..., None] * ax[1], gb[..., :d], gb[..., d:]), axis=1)
+    fe = model.Gt @ stack
+    if order == 1:
+        return energy, fe
+    h_ax = ea_w[..., None, None] * (ax[1][..., :, None] * ax[1][..., None, :]
+                                    + de[..., None, None] * ax[2])
+    ke = element_matrix(model, h_ax, ei_w[..., None, None] * bend[2])
+    return energy, fe, ke
+
+
+def element_matrix(model, h_ax: np.ndarray, h_b: np.ndarray) -> np.ndarray:
+    """Element matrices from quadrature-point second derivatives.
+
+    ``h_ax`` (ne, n_axial, dim, dim) is taken with respect to ``r'`` at the
+    axial points, ``h_b`` (ne, n_bend, 2 dim, 2 dim) with respect to
+    ``(r', r'')`` at the bending points; both already include weights.
+    """
+    ne, nb, d = h_b.shape[0], h_b.shape[1], model.dim
+    ke = np.einsum("egi,egxy,egj->eixjy", model.D1a, h_ax, model.D1a, optimize=True)
+    hb = h_b.reshape(ne, nb, 2, d, 2, d)
+    ke = ke + np.einsum("egpi,egpxqy,egqj->eixjy", model.Db, hb, model.Db, optimize=True)
+    return ke.reshape(ne, 4 * d, 4 * d)
+
+
+def damping_kernels(model, q: np.ndarray, v: np.ndarray, matrix: bool = False):
+    """Strain-rate (Kelvin-Voigt) damping forces, optionally the matrix.
+
+    ``Q_d = mu int (EA eps_dot grad(eps) + EI k_dot . grad(k)) dx`` with the
+    damping time ``mu = model.damping`` [s]; ``Q_d = C(q) v`` is linear in
+    ``v``.  Returns ``fe`` (ne, 4, dim) and, with ``matrix``, ``C_e``.
+    """
+    kern, d = model.kernels, model.dim
+    a_ax, a_b, b_b = _split(model, model.G @ gather(model, q))
+    va, vb, vc = _split(model, model.G @ gather(model, v))
+    grad_e = axial_strain(a_ax, model.strain, 1)[1]
+    grad_k = kern.curvature_gradient(a_b, b_b, model.strain)  # (ne, nb, nc, 2d)
+    ea_w = model.damping * model.EA * model.wa
+    ei_w = model.damping * model.EI * model.wb
+    e_dot = np.sum(grad_e * va, axis=-1)
+    k_dot = np.einsum("egcx,egx->egc", grad_k, np.concatenate((vb, vc), axis=-1))
+    gb = ei_w[..., None] * np.einsum("egc,egcx->egx", k_dot, grad_k)
+    stack = np.concatenate(((ea_w * e_dot)[..., None] * grad_e, gb[..., :d], gb[..., d:]), axis=1)
+    fe = model.Gt @ stack
+    if not matrix:
+        return fe, None
+    h_ax = ea_w[..., None, None] * grad_e[..., :, None] * grad_e[..., None, :]
+    h_b = ei_w[..., None, None] * np.einsum("egcx,egcy->egxy", grad_k, grad_k)
+    return fe, element_matrix(model, h_ax, h_b)
+
+
+def internal_force(model, q: np.ndarray, v=None) -> np.ndarray:
+    """Global internal force ``Q_int = dU/dq (+ C(q) v)`` [N], shape (n_dof,)."""
+    fe = element_kernels(model, q, 1)[1]
+    if v is not None and model.damping > 0.0:
+        fe = fe + damping_kernels(model, q, v)[0]
+    return scatter(model, fe)
+
+
+def strain_energy(model, q: np.ndarray) -> float:
+    """Total strain energy ``U(q)`` [J]."""
+    return float(np.sum(element_kernels(model, q, 0)[0]))
+
+
+def banded(model, ke: np.ndarray) -> np.ndarray:
+    """Reduced symmetric matrix in LAPACK upper band storage ``(u + 1, n_red)``."""
+    p = model.pattern
+    vals = ke.ravel()[p.sel[p.band_sel]] * p.coef[p.band_sel]
+    ab = np.bincount(p.band_flat, weights=vals, minlength=(p.u + 1) * p.n_red)
+    return ab.reshape(p.u + 1, p.n_red)
+
+
+def reduced_csr(model, ke: np.ndarray) -> sp.csr_matrix:
+    """Reduced matrix ``T^T K T`` as CSR, shape (n_red, n_red)."""
+    p = model.pattern
+    vals = ke.ravel()[p.sel] * p.coef
+    return sp.csr_matrix((vals, (p.rows, p.cols)), shape=(p.n_red, p.n_red))
+
+
+def full_csr(model, ke: np.ndarray) -> sp.csr_matrix:
+    """Unreduced global matrix (n_dof, n_dof) from element matrices."""
+    ne, ned = ke.shape[0], ke.shape[1]
+    index = 2 * model.dim * np.arange(ne)[:, None] + np.arange(ned)
+    rows = np.broadcast_to(index[:, :, None], ke.shape).ravel()
+    cols = np.broadcast_to(index[:, None, :], ke.shape).ravel()
+    return sp.csr_matrix((ke.ravel(), (rows, cols)), shape=(model.n_dof, model.n_dof))

@@ -1,0 +1,91 @@
+"""DOF numbering and supports as a linear map ``q = q_fixed + T z``.
+
+Supports (per node)
+-------------------
+``"free"``
+    No constraint.
+``"pinned"``
+    Position fixed; the slope (rotation and stretch) is free.
+``"clamped"``
+    Position fixed and the slope *direction* fixed: ``r' = s t0`` with the
+    reference unit tangent ``t0``.  The slope length ``s`` -- the axial
+    stretch at the node -- stays a free DOF.  For gradient-deficient ANCF
+    elements fixing all of ``r'`` would also forbid axial strain at the
+    support (``eps = |r'| - 1 = 0`` there), an artificial constraint that
+    stiffens the beam under axial load; fixing only the direction is the
+    clamp of the continuum beam (no rotation, free Poisson-free stretch).
+
+``T`` has orthonormal columns and each row at most one entry, so the
+reduced coordinates are ``z = T.T (q - q_fixed)``.
+"""
+import numpy as np
+import scipy.sparse as sp
+
+SUPPORTS = ("free", "pinned", "clamped")
+
+
+def position_dofs(node: int, dim: int) -> np.ndarray:
+    """Global indices of the position DOFs of ``node``."""
+    return 2 * dim * node + np.arange(dim)
+
+
+def slope_dofs(node: int, dim: int) -> np.ndarray:
+    """Global indices of the slope DOFs of ``node``."""
+    return 2 * dim * node + dim + np.arange(dim)
+
+
+def reduction(q0: np.ndarray, dim: int, supports: dict) -> tuple:
+    """Build the support map.
+
+    Parameters
+    ----------
+    q0 : ndarray, shape (n_dof,)
+        Reference coordinates.
+    dim : int
+        Space dimension.
+    supports : dict
+        ``node -> "free" | "pinned" | "clamped"`` (non-negative node indices).
+
+    Returns
+    -------
+    target : ndarray of int, shape (n_dof,)
+        Reduced index of each full DOF, -1 where the DOF is prescribed.
+    coef : ndarray, shape (n_dof,)
+        Entry of ``T`` in that row (0 where prescribed).
+    q_fixed : ndarray, shape (n_dof,)
+        Prescribed part of ``q``.
+    """
+    n_dof = q0.size
+    n_nodes = n_dof // (2 * dim)
+    target = np.full(n_dof, -1)
+    coef = np.zeros(n_dof)
+    fixed = np.zeros(n_dof, dtype=bool)
+    count = 0
+    for node in range(n_nodes):
+        kind = supports.get(node, "free")
+        pos, slo = position_dofs(node, dim), slope_dofs(node, dim)
+        if kind == "free":
+            target[pos] = count + np.arange(dim)
+            coef[pos] = 1.0
+            count += dim
+        else:
+            fixed[pos] = True
+        if kind == "clamped":
+            t0 = q0[slo] / np.sqrt(q0[slo] @ q0[slo])
+            target[slo] = count
+            coef[slo] = t0
+            count += 1
+        else:
+            target[slo] = count + np.arange(dim)
+            coef[slo] = 1.0
+            count += dim
+    q_fixed = np.where(fixed, q0, 0.0)
+    return target, coef, q_fixed
+
+
+def reduction_matrix(target: np.ndarray, coef: np.ndarray) -> sp.csr_matrix:
+    """Sparse ``T`` (n_dof, n_red) from :func:`reduction`'s output."""
+    rows = np.flatnonzero(target >= 0)
+    n_red = int(target.max()) + 1
+    return sp.csr_matrix((coef[rows], (rows, target[rows])),
+                         shape=(target.size, n_red))

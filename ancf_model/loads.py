@@ -1,0 +1,147 @@
+"""External loads: gravity, line loads, nodal forces and torques.
+
+Generalized external force ``Q_ext(t, q) = Q_g + Q_p + P F(t) + Q_T(q)``:
+
+* gravity ``Q_g = int rho A S^T g dx`` and a constant load per unit
+  reference length ``Q_p = int S^T p dx`` (both constant);
+* nodal forces ``F`` [N] act on the position DOFs of their nodes;
+* nodal torques [N m] do virtual work through the slope rotation.  2D: a
+  scalar ``T`` about +z, ``dtheta = (r'_x dr'_y - r'_y dr'_x) / |r'|**2``,
+  so ``Q = T (-r'_y, r'_x) / |r'|**2`` (conservative, potential
+  ``-T theta``).  3D: a vector ``T``, ``dphi = r' x dr' / |r'|**2`` gives
+  ``Q = (T x r') / |r'|**2``; the component of ``T`` along ``r'`` (torsion)
+  does no work on a cable.
+
+Nodal loads are given as a dict ``node -> value`` (0-based, -1 the tip),
+an array (n_nodes, dim) (torques in 2D: (n_nodes,)) or ``None``.
+"""
+import numpy as np
+
+from .dofs import slope_dofs
+
+
+def nodal_array(value, n_nodes: int, width: int, name: str) -> np.ndarray:
+    """Normalise a nodal load to an array (n_nodes, width); ``width=0`` scalars."""
+    shape = (n_nodes,) if width == 0 else (n_nodes, width)
+    what = "a scalar" if width == 0 else f"a vector of {width} numbers"
+    out = np.zeros(shape)
+    if value is None:
+        return out
+    if isinstance(value, dict):
+        for node, vec in value.items():
+            if isinstance(node, bool) or not isinstance(node, (int, np.integer)) \
+                    or not -n_nodes <= node < n_nodes:
+                raise ValueError(f"{name}: node index must be an integer in "
+                                 f"[{-n_nodes}, {n_nodes - 1}], got {node!r}")
+            v = np.asarray(vec, dtype=float)
+            if v.shape != shape[1:]:
+                raise ValueError(f"{name}[{node}] must be {what}, got {vec!r}")
+            out[node] += v
+    else:
+        out = np.array(value, dtype=float)
+        if out.shape != shape:
+            raise ValueError(f"{name} must be a dict or an array of shape {shape}, "
+                             f"got shape {out.shape}")
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return out
+
+
+def _vector(value, dim: int, name: str) -> np.ndarray:
+    if value is None:
+        return np.zeros(dim)
+    v = np.asarray(value, dtype=float)
+    if v.shape != (dim,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be {dim} finite numbers, got {value!r}")
+    return v
+
+
+def torque_force(model, q: np.ndarray, torques: np.ndarray) -> np.ndarray:
+    """Generalized force of nodal torques at ``q`` [N m on slope DOFs]."""
+    out = np.zeros(q.size, dtype=q.dtype)
+    nodes = np.flatnonzero(torques if torques.ndim == 1 else np.any(torques, axis=1))
+    for k in nodes:
+        idx = slope_dofs(k, model.dim)
+        s = q[idx]
+        g = s @ s
+        if model.dim == 2:
+            out[idx] = torques[k] * np.array([-s[1], s[0]]) / g
+        else:
+            out[idx] = np.cross(torques[k], s) / g
+    return out
+
+
+def torque_stiffness(model, q: np.ndarray, torques: np.ndarray):
+    """Derivative ``dQ_T/dq`` as (indices, blocks) on the slope DOFs."""
+    blocks = []
+    nodes = np.flatnonzero(torques if torques.ndim == 1 else np.any(torques, axis=1))
+    for k in nodes:
+        idx = slope_dofs(k, model.dim)
+        s = q[idx]
+        g = s @ s
+        if model.dim == 2:
+            x, y = s
+            b = torques[k] / g**2 * np.array([[2 * x * y, y * y - x * x],
+                                              [y * y - x * x, -2 * x * y]])
+        else:
+            t = torques[k]
+            cross = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+            b = cross / g - np.outer(np.cross(t, s), 2 * s) / g**2
+        blocks.append((idx, b))
+    return blocks
+
+
+class Loading:
+    """All external loads of one analysis.
+
+    Parameters
+    ----------
+    model : Model
+    gravity : sequence of float, optional
+        Gravitational acceleration g (dim,) [m/s^2].
+    forces : dict, array or callable, optional
+        Nodal forces [N]; a callable ``forces(t)`` returns a dict or array.
+    torques : dict, array or callable, optional
+        Nodal torques [N m] (2D scalars, 3D vectors); callable allowed.
+    distributed : sequence of float, optional
+        Load per unit reference length p (dim,) [N/m].
+    """
+
+    def __init__(self, model, gravity=None, forces=None, torques=None, distributed=None):
+        self.model = model
+        self.gravity = _vector(gravity, model.dim, "gravity")
+        self.gravity_force = model.gravity_force(self.gravity)
+        self.line_force = model.line_map @ _vector(distributed, model.dim, "distributed")
+        self._forces_fn = forces if callable(forces) else None
+        self._torques_fn = torques if callable(torques) else None
+        self.forces = self._nodal_forces(None if callable(forces) else forces)
+        self.torques = self._nodal_torques(None if callable(torques) else torques)
+
+    @property
+    def time_dependent(self) -> bool:
+        """Whether forces or torques are callables of time."""
+        return self._forces_fn is not None or self._torques_fn is not None
+
+    def _nodal_forces(self, value) -> np.ndarray:
+        return nodal_array(value, self.model.n_nodes, self.model.dim, "forces")
+
+    def _nodal_torques(self, value) -> np.ndarray:
+        width = 0 if self.model.dim == 2 else 3
+        return nodal_array(value, self.model.n_nodes, width, "torques")
+
+    def set_forces(self, forces) -> None:
+        """Replace the nodal forces by constant values (dict or array) [N]."""
+        self._forces_fn = None
+        self.forces = self._nodal_forces(forces)
+
+    def nodal_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Nodal forces (n_nodes, dim) and torques at time ``t``."""
+        f = self._nodal_forces(self._forces_fn(t)) if self._forces_fn else self.forces
+        m = self._nodal_torques(self._torques_fn(t)) if self._torques_fn else self.torques
+        return f, m
+
+    def applied(self, q: np.ndarray, forces: np.ndarray, torques: np.ndarray) -> np.ndarray:
+        """External force other than gravity, for given nodal loads, at ``q``."""
+        out = self.line_force + torque_force(self.model, q, torques)
+        out.reshape(self.model.n_nodes, 2, self.model.dim)[:, 0] += forces
+        return out

@@ -1,0 +1,286 @@
+"""The frozen :class:`Model`: mesh, material, supports and all precomputation.
+
+Everything independent of the state is computed once here: quadrature
+tables of shape-function derivatives per element, reference strains,
+the constant mass matrix and the gravity / line-load maps, the support map
+``q = q_fixed + T z`` and the reduced assembly pattern.
+"""
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+import scipy.sparse as sp
+
+from . import assembly, dofs
+from .elements import KERNELS, STRAIN_MODELS
+from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING, BeamElement, axial_strain, hermite
+from .mesh import BeamMesh, mesh_from_nodes, straight_mesh
+from .quadrature import gauss_unit
+
+_MASS = np.array([[156, 22, 54, -13], [22, 4, 13, -3], [54, 13, 156, -22], [-13, -3, -22, 4]])
+_MASS_POW = np.array([[0, 1, 0, 1], [1, 2, 1, 2], [0, 1, 0, 1], [1, 2, 1, 2]])
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """A beam model; immutable.  Build it with :func:`straight_beam` or
+    :func:`beam_from_nodes`.
+
+    Attributes
+    ----------
+    element : BeamElement
+    strain : str
+        ``"elastic-line"`` or ``"green"``.
+    youngs_modulus, density, area, second_moment, damping : float
+        E [Pa], rho [kg/m^3], A [m^2], I [m^4], damping time mu [s].
+    mesh : BeamMesh
+    supports : tuple of (node, kind)
+    """
+
+    element: BeamElement
+    strain: str
+    youngs_modulus: float
+    density: float
+    area: float
+    second_moment: float
+    damping: float
+    mesh: BeamMesh
+    supports: tuple
+    kernels: ModuleType
+    q0: np.ndarray
+    G: np.ndarray
+    Gt: np.ndarray
+    D1a: np.ndarray
+    Db: np.ndarray
+    wa: np.ndarray
+    wb: np.ndarray
+    eps0: np.ndarray
+    k0: np.ndarray
+    mass_matrix: sp.csr_matrix
+    line_map: np.ndarray
+    target: np.ndarray
+    coef: np.ndarray
+    q_fixed: np.ndarray
+    T: sp.csr_matrix
+    Tt: sp.csr_matrix
+    pattern: assembly.Pattern
+    mass_elements: np.ndarray
+
+    dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
+    n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
+    n_elements = property(lambda self: self.mesh.n_elements, doc="Number of elements.")
+    n_dof = property(lambda self: self.q0.size, doc="Number of coordinates.")
+    n_red = property(lambda self: self.pattern.n_red, doc="Number of free coordinates.")
+    n_gauss = (N_GAUSS_AXIAL, N_GAUSS_BENDING)
+    EA = property(lambda self: self.youngs_modulus * self.area, doc="Axial stiffness [N].")
+    EI = property(lambda self: self.youngs_modulus * self.second_moment,
+                  doc="Bending stiffness [N m^2].")
+    length = property(lambda self: float(np.sum(self.mesh.lengths)),
+                      doc="Reference length [m].")
+    mass = property(lambda self: self.density * self.area * self.length, doc="Mass [kg].")
+
+    def gravity_force(self, gravity) -> np.ndarray:
+        """Generalized gravity force ``Q_g = int rho A S^T g dx`` [N], (n_dof,)."""
+        return self.density * self.area * (self.line_map @ np.asarray(gravity, dtype=float))
+
+    def reduce(self, r: np.ndarray) -> np.ndarray:
+        """Project a full vector on the free coordinates: ``T^T r``."""
+        return self.Tt @ r
+
+    def expand(self, z: np.ndarray) -> np.ndarray:
+        """Full coordinates ``q = q_fixed + T z``."""
+        return self.q_fixed + self.T @ z
+
+    def nodal(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Split ``q`` into positions and slopes, each (n_nodes, dim)."""
+        x = q.reshape(self.n_nodes, 2, self.dim)
+        return x[:, 0], x[:, 1]
+
+
+def _check_positive(name: str, value, unit: str, allow_zero: bool = False) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number [{unit}], got {value!r}") from None
+    ok = np.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)
+    if not ok:
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be finite and {bound} [{unit}], got {value!r}")
+    return x
+
+
+def _check_vector(name: str, value, dim: int, nonzero: bool = False) -> np.ndarray:
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a sequence of {dim} numbers, got {value!r}") from None
+    if v.shape != (dim,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} must be {dim} finite numbers, got {value!r}")
+    if nonzero and not np.any(v != 0.0):
+        raise ValueError(f"{name} must be a non-zero vector, got {value!r}")
+    return v
+
+
+def _supports(root: str, supports, n_nodes: int) -> dict:
+    table = {} if supports is None else dict(supports)
+    if root is not None:
+        table.setdefault(0, root)
+    out = {}
+    for node, kind in table.items():
+        if kind not in dofs.SUPPORTS:
+            raise ValueError(f"support at node {node} must be one of {dofs.SUPPORTS}, got {kind!r}")
+        if not isinstance(node, (int, np.integer)) or not -n_nodes <= node < n_nodes:
+            raise ValueError(f"support node index must be an integer in [{-n_nodes}, "
+                             f"{n_nodes - 1}], got {node!r}")
+        out[int(node) % n_nodes] = kind
+    return out
+
+
+def _mass_elements(lengths: np.ndarray, dim: int, rho_a: float) -> np.ndarray:
+    l = lengths[:, None, None]
+    me = rho_a * l / 420.0 * _MASS[None] * l ** _MASS_POW[None]
+    ne = lengths.size
+    return np.einsum("eij,xy->eixjy", me, np.eye(dim)).reshape(ne, 4 * dim, 4 * dim)
+
+
+def _line_map(lengths: np.ndarray, dim: int, n_nodes: int) -> np.ndarray:
+    """``int S^T dx`` as (n_dof, dim): maps a load per length to nodal forces."""
+    l = lengths
+    ints = np.stack((l / 2, l * l / 12, l / 2, -l * l / 12), axis=1)  # (ne, 4)
+    fe = ints[:, :, None, None] * np.eye(dim)[None, None]              # (ne,4,dim,dim)
+    out = np.zeros((n_nodes, 2, dim, dim))
+    out[:-1] += fe[:, :2]
+    out[1:] += fe[:, 2:]
+    return out.reshape(-1, dim)
+
+
+def _tables(mesh: BeamMesh) -> dict:
+    xa, wa = gauss_unit(N_GAUSS_AXIAL)
+    xb, wb = gauss_unit(N_GAUSS_BENDING)
+    l = mesh.lengths
+    d1a, d1b, d2b = hermite(xa, l, 1), hermite(xb, l, 1), hermite(xb, l, 2)
+    G = np.ascontiguousarray(np.concatenate((d1a, d1b, d2b), axis=1))
+    return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)), D1a=d1a,
+                Db=np.stack((d1b, d2b), axis=2), wa=wa[None] * l[:, None],
+                wb=wb[None] * l[:, None])
+
+
+def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
+                second_moment, supports: dict, strain: str = "elastic-line",
+                damping=0.0) -> Model:
+    """Assemble a :class:`Model` from a mesh (see :func:`straight_beam`)."""
+    if element not in KERNELS:
+        raise ValueError(f"element must be one of {tuple(KERNELS)}, got {element!r}")
+    if strain not in STRAIN_MODELS:
+        raise ValueError(f"strain must be one of {STRAIN_MODELS}, got {strain!r}")
+    kern = KERNELS[element]
+    mat = dict(youngs_modulus=_check_positive("youngs_modulus", youngs_modulus, "Pa"),
+               density=_check_positive("density", density, "kg/m^3"),
+               area=_check_positive("area", area, "m^2"),
+               second_moment=_check_positive("second_moment", second_moment, "m^4"),
+               damping=_check_positive("damping", damping, "s", allow_zero=True))
+    dim = kern.ELEMENT.dim
+    q0 = mesh.coordinates()
+    tab = _tables(mesh)
+    na, nb = N_GAUSS_AXIAL, N_GAUSS_BENDING
+    x = tab["G"] @ assembly.element_vectors(q0, dim)
+    eps0 = axial_strain(x[:, :na], strain, 0)[0]
+    k0 = kern.reference_curvature(x[:, na:na + nb], x[:, na + nb:], strain)
+    target, coef, q_fixed = dofs.reduction(q0, dim, supports)
+    T = dofs.reduction_matrix(target, coef)
+    me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
+    for arr in (q0, eps0, k0, q_fixed, *tab.values()):
+        arr.setflags(write=False)
+    model = Model(element=kern.ELEMENT, strain=strain, mesh=mesh,
+                  supports=tuple(sorted(supports.items())), kernels=kern, q0=q0,
+                  eps0=eps0, k0=k0, mass_matrix=None, line_map=_line_map(mesh.lengths, dim, mesh.n_nodes),
+                  target=target, coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(),
+                  pattern=assembly.make_pattern(mesh.n_elements, dim, target, coef),
+                  mass_elements=me, **tab, **mat)
+    object.__setattr__(model, "mass_matrix", assembly.full_csr(model, me))
+    return model
+
+
+def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus, density,
+                  area, second_moment, root: str = "clamped", origin=None, direction=None,
+                  strain: str = "elastic-line", damping=0.0, supports=None) -> Model:
+    """A straight, uniform beam.
+
+    Parameters
+    ----------
+    element : {"beam2d", "beam3d"}
+        Planar 8-DOF or spatial 12-DOF element.
+    length : float
+        Length L [m], > 0.
+    n_elements : int
+        Number of equal elements, >= 1.
+    youngs_modulus : float
+        Young's modulus E [Pa], > 0.
+    density : float
+        Mass density rho [kg/m^3], > 0.
+    area : float
+        Cross-section area A [m^2], > 0.
+    second_moment : float
+        Second moment of area I [m^4], > 0.
+    root : {"free", "pinned", "clamped"}
+        Support of node 0 (see :mod:`ancf_model.dofs`).
+    origin : sequence of float, optional
+        Root position [m]; default the origin.
+    direction : sequence of float, optional
+        Beam direction (normalised here); default +x.
+    strain : {"elastic-line", "green"}
+        Strain model (see :mod:`ancf_model.elements.base`).
+    damping : float
+        Stiffness-proportional strain-rate damping time mu [s], >= 0.
+    supports : dict, optional
+        Further supports ``node -> kind`` (0-based, -1 the tip).
+    """
+    dim = _element_dim(element)
+    length = _check_positive("length", length, "m")
+    if isinstance(n_elements, bool) or not isinstance(n_elements, (int, np.integer)) \
+            or n_elements < 1:
+        raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
+    origin = _check_vector("origin", np.zeros(dim) if origin is None else origin, dim)
+    unit = np.eye(dim)[0] if direction is None else direction
+    direction = _check_vector("direction", unit, dim, nonzero=True)
+    mesh = straight_mesh(length, int(n_elements), origin, direction)
+    return build_model(element, mesh, youngs_modulus, density, area, second_moment,
+                       _supports(root, supports, mesh.n_nodes), strain, damping)
+
+
+def beam_from_nodes(element: str, positions, slopes, *, youngs_modulus, density, area,
+                    second_moment, root: str = "clamped", strain: str = "elastic-line",
+                    damping=0.0, supports=None) -> Model:
+    """A beam through given nodes: any (e.g. curved) stress-free reference.
+
+    Parameters
+    ----------
+    positions : array_like, shape (n_nodes, dim)
+        Reference node positions [m], n_nodes >= 2.
+    slopes : array_like, shape (n_nodes, dim)
+        Reference slope vectors dr/dx [1]; unit tangents for an unstretched
+        reference.  Element lengths are the arc lengths of the Hermite curve.
+
+    The remaining parameters are as in :func:`straight_beam`.
+    """
+    dim = _element_dim(element)
+    pos = np.asarray(positions, dtype=float)
+    slo = np.asarray(slopes, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != dim or pos.shape[0] < 2 or not np.all(np.isfinite(pos)):
+        raise ValueError(f"positions must be a finite (n_nodes >= 2, {dim}) array, "
+                         f"got shape {pos.shape}")
+    if slo.shape != pos.shape or not np.all(np.isfinite(slo)) \
+            or np.any(np.sum(slo * slo, axis=1) == 0.0):
+        raise ValueError(f"slopes must be a finite, non-zero array of shape {pos.shape}, "
+                         f"got shape {slo.shape}")
+    if np.any(np.sum((pos[1:] - pos[:-1]) ** 2, axis=1) == 0.0):
+        raise ValueError("positions must not repeat a node (zero-length element)")
+    mesh = mesh_from_nodes(pos, slo)
+    return build_model(element, mesh, youngs_modulus, density, area, second_moment,
+                       _supports(root, supports, mesh.n_nodes), strain, damping)
+
+
+def _element_dim(element) -> int:
+    if element not in KERNELS:
+        raise ValueError(f"element must be one of {tuple(KERNELS)}, got {element!r}")
+    return KERNELS[element].ELEMENT.dim

@@ -1,0 +1,40 @@
+"""Derived quantities of a state: energies and support reactions."""
+import numpy as np
+
+from . import assembly
+from .dofs import position_dofs
+
+
+def kinetic_energy(model, v: np.ndarray) -> float:
+    """``T = v^T M v / 2`` [J]."""
+    return 0.5 * float(v @ (model.mass_matrix @ v))
+
+
+def potential_energy(model, loading, q: np.ndarray) -> float:
+    """Gravity potential ``V = -Q_g . q`` [J] (zero for ``q = 0``)."""
+    return -float(loading.gravity_force @ q)
+
+
+def energies(model, loading, q: np.ndarray, v: np.ndarray) -> dict:
+    """Kinetic, strain and gravity potential energy [J] of a state."""
+    return {"kinetic": kinetic_energy(model, v),
+            "strain": assembly.strain_energy(model, q),
+            "potential": potential_energy(model, loading, q)}
+
+
+def supported_nodes(model) -> np.ndarray:
+    """Indices of nodes whose position is prescribed."""
+    return np.array([n for n, kind in model.supports if kind != "free"], dtype=int)
+
+
+def reactions(model, residual: np.ndarray) -> np.ndarray:
+    """Support forces on the beam (n_nodes, dim) [N] from the full residual.
+
+    With ``r = M a + Q_int - Q_ext`` evaluated over *all* coordinates, the
+    support force ``R`` satisfies ``M a + Q_int = Q_ext + R``, i.e. ``R = r``
+    on the prescribed position coordinates; it is zero at other nodes.
+    """
+    out = np.zeros((model.n_nodes, model.dim))
+    for node in supported_nodes(model):
+        out[node] = residual[position_dofs(node, model.dim)]
+    return out

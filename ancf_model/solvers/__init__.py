@@ -1,0 +1,1 @@
+"""Static, dynamic and eigen solvers."""

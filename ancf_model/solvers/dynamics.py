@@ -1,0 +1,320 @@
+"""Implicit generalized-alpha time integration (Chung & Hulbert 1993).
+
+Chung & Hulbert, J. Appl. Mech. 60 (1993) 371-375, doi:10.1115/1.2900803.
+Balance at the intermediate time ``t_{n+1-alpha_f}``::
+
+    M a_{n+1-alpha_m} + Q_int(q_{n+1-alpha_f}, v_{n+1-alpha_f}) = Q_ext(t_{n+1-alpha_f})
+
+with ``x_{n+1-alpha} = (1 - alpha) x_{n+1} + alpha x_n``, Newmark updates
+and, for the spectral radius ``rho_inf`` in [0, 1]::
+
+    alpha_m = (2 rho - 1) / (rho + 1),  alpha_f = rho / (rho + 1),
+    gamma = 1/2 - alpha_m + alpha_f,    beta = (1 - alpha_m + alpha_f)**2 / 4.
+
+``rho_inf = 1`` gives ``alpha_m = alpha_f = 1/2, gamma = 1/2, beta = 1/4``:
+no numerical dissipation; the discrete energy balance then equals the
+continuous one up to the midpoint-rule error of the elastic forces.
+
+Nonlinear solve: modified Newton on ``q_{n+1}``.  The iteration matrix
+``S = (1-alpha_m)/((1-alpha_f) beta h^2) M + K + gamma/(beta h) C`` is
+factored (banded Cholesky) and reused across iterations and steps; it is
+refactored when the step size changes or convergence slows.  The
+predictor extrapolates with constant acceleration.  A step whose Newton
+iteration fails is halved (``max_halvings`` times) before failure is
+reported as a status.
+"""
+import logging
+import math
+
+import numpy as np
+
+from .. import assembly
+from ..loads import Loading
+from ..postprocess import energies, reactions
+from ..state import State
+from . import checkpoint
+from .linear import BandedFactor
+
+logger = logging.getLogger(__name__)
+
+
+
+def coefficients(rho_inf: float) -> tuple[float, float, float, float]:
+    """``(alpha_m, alpha_f, gamma, beta)`` for a spectral radius in [0, 1]."""
+    am = (2.0 * rho_inf - 1.0) / (rho_inf + 1.0)
+    af = rho_inf / (rho_inf + 1.0)
+    gamma = 0.5 - am + af
+    return am, af, gamma, 0.25 * (1.0 - am + af) ** 2
+
+
+def _positive(name, value, unit):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number [{unit}], got {value!r}") from None
+    if not (math.isfinite(x) and x > 0.0):
+        raise ValueError(f"{name} must be finite and > 0 [{unit}], got {value!r}")
+    return x
+
+
+def _count(name, value, low):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+class GeneralizedAlpha:
+    """Generalized-alpha stepper in the style of scipy's ``OdeSolver``.
+
+    Parameters
+    ----------
+    model : Model
+    h_max : float
+        Largest internal step [s], > 0.
+    rho_inf : float
+        Spectral radius at infinite frequency, in [0, 1]; 1 = no dissipation.
+    gravity, forces, torques, distributed
+        Loads, see :class:`ancf_model.loads.Loading`.  Callables of time are
+        allowed for ``forces``/``torques`` but are not part of the saved state.
+    t0 : float
+        Initial time [s].
+    q0, v0 : ndarray, shape (n_dof,), optional
+        Initial coordinates (default: reference) and velocities (default 0);
+        projected on the supports.
+    newton_tol : float
+        Newton converges when the estimated error of ``q`` is below
+        ``newton_tol * L``.
+    max_iter : int
+        Newton iterations per attempt.
+    max_halvings : int
+        Times a failing step is halved before failure is reported.
+
+    Attributes
+    ----------
+    state : State
+        Current ``t, q, v, a``.
+    status : {"running", "failed"}
+    message : str or None
+        Why the last call failed.
+    n_steps, n_newton, n_factorizations, n_rejected : int
+        Accepted steps, Newton iterations, factorizations, rejected attempts.
+    """
+
+    def __init__(self, model, h_max=1e-4, rho_inf=1.0, gravity=None, forces=None,
+                 torques=None, distributed=None, t0=0.0, q0=None, v0=None,
+                 newton_tol=1e-10, max_iter=20, max_halvings=10):
+        self.model = model
+        self.h_max = _positive("h_max", h_max, "s")
+        if not isinstance(rho_inf, (int, float, np.floating)) or not 0.0 <= rho_inf <= 1.0:
+            raise ValueError(f"rho_inf must be a number in [0, 1], got {rho_inf!r}")
+        self.rho_inf = float(rho_inf)
+        self.newton_tol = _positive("newton_tol", newton_tol, "1")
+        self.max_iter = _count("max_iter", max_iter, 2)
+        self.max_halvings = _count("max_halvings", max_halvings, 0)
+        if not math.isfinite(float(t0)):
+            raise ValueError(f"t0 must be finite [s], got {t0!r}")
+        self.loading = Loading(model, gravity, forces, torques, distributed)
+        self._mass_band = assembly.banded(model, model.mass_elements)
+        q = self._vector("q0", model.q0 if q0 is None else q0)
+        q = model.expand(model.reduce(q - model.q_fixed))
+        v = model.T @ model.reduce(self._vector("v0", np.zeros(model.n_dof) if v0 is None else v0))
+        self._factor, self._factor_q, self._factor_h = None, None, 0.0
+        self._loads_now = (float(t0),) + self.loading.nodal_at(float(t0))
+        self.state = State(float(t0), q, v, self._initial_acceleration(q, v))
+        self.work = 0.0
+        self.status, self.message = "running", None
+        self.n_steps = self.n_newton = self.n_factorizations = self.n_rejected = 0
+
+    def _vector(self, name, value):
+        x = np.array(value, dtype=float)
+        if x.shape != (self.model.n_dof,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"{name} must be a finite array of shape ({self.model.n_dof},), "
+                             f"got shape {x.shape}")
+        return x
+
+    def _initial_acceleration(self, q, v):
+        _, f, m = self._loads_now
+        r = self._balance(q, v, np.zeros_like(q), f, m)
+        return self.model.T @ BandedFactor(self._mass_band).solve(-self.model.reduce(r))
+
+    def _balance(self, q, v, acc, forces, torques):
+        """Full residual ``M acc + Q_int(q, v) - Q_ext(q)``."""
+        mdl, ld = self.model, self.loading
+        return (mdl.mass_matrix @ acc + assembly.internal_force(mdl, q, v)
+                - ld.gravity_force - ld.applied(q, forces, torques))
+
+    @property
+    def t(self) -> float:
+        """Current time [s]."""
+        return self.state.t
+
+    def set_forces(self, forces) -> None:
+        """Hold nodal forces (dict or (n_nodes, dim) array) [N] constant from now on."""
+        self.loading.set_forces(forces)
+        self._loads_now = (self.state.t, self.loading.forces, self._loads_now[2])
+
+    def _loads_at(self, t):
+        if self._loads_now[0] == t and not self.loading.time_dependent:
+            return self._loads_now[1:]
+        return self.loading.nodal_at(t)
+
+    def _factorize(self, q, h):
+        am, af, gamma, beta = coefficients(self.rho_inf)
+        mdl = self.model
+        ab = (1.0 - am) / ((1.0 - af) * beta * h * h) * self._mass_band
+        ab = ab + assembly.banded(mdl, assembly.element_kernels(mdl, q, 2)[2])
+        if mdl.damping > 0.0:
+            ce = assembly.damping_kernels(mdl, q, np.zeros_like(q), matrix=True)[1]
+            ab = ab + gamma / (beta * h) * assembly.banded(mdl, ce)
+        self._factor = BandedFactor(ab)
+        self._factor_q, self._factor_h = q.copy(), h
+        self.n_factorizations += 1
+
+    def _attempt(self, t_new) -> bool:
+        """One step to ``t_new``; on success the state is replaced."""
+        s, mdl = self.state, self.model
+        h = t_new - s.t
+        am, af, gamma, beta = coefficients(self.rho_inf)
+        f_n, m_n = self._loads_at(s.t)
+        f_1, m_1 = self._loads_at(t_new)
+        f_m, m_m = (1 - af) * f_1 + af * f_n, (1 - af) * m_1 + af * m_n
+        q1 = s.q + h * s.v + 0.5 * h * h * s.a
+        v1, a1 = s.v + h * s.a, s.a.copy()
+        cq, cv, tol = 1.0 / (beta * h * h), gamma / (beta * h), self.newton_tol * mdl.length
+        fresh, prev = False, None
+        with np.errstate(all="ignore"):
+            for _ in range(self.max_iter):
+                qm = (1 - af) * q1 + af * s.q
+                try:
+                    if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
+                        self._factorize(qm, h)
+                        fresh, prev = True, None
+                    r = mdl.reduce(self._balance(qm, (1 - af) * v1 + af * s.v,
+                                                 (1 - am) * a1 + am * s.a, f_m, m_m))
+                    dz = self._factor.solve(r) * (-1.0 / (1 - af))
+                except np.linalg.LinAlgError as err:
+                    self.message = f"iteration matrix is singular at t = {s.t:.9g} s ({err})"
+                    return False
+                dq = mdl.T @ dz
+                q1, v1, a1 = q1 + dq, v1 + cv * dq, a1 + cq * dq
+                self.n_newton += 1
+                err = np.max(np.abs(dz))
+                if not math.isfinite(err):
+                    self.message = f"Newton iterate is not finite at t = {s.t:.9g} s"
+                    return False
+                rate = None if prev is None else err / prev
+                if err <= tol or (rate is not None and rate < 1.0
+                                  and rate / (1.0 - rate) * err <= tol):
+                    self._accept(t_new, q1, v1, a1, f_1, m_1, (1 - af) * q1 + af * s.q, f_m, m_m)
+                    return True
+                if rate is not None and rate > 0.5:
+                    if fresh and rate > 1.0:
+                        break
+                    if not fresh:
+                        self._factor = None  # refactor at the current iterate
+                prev = err
+        self.message = (f"Newton did not converge at t = {s.t:.9g} s with step {h:.3g} s")
+        return False
+
+    def _accept(self, t_new, q1, v1, a1, f_1, m_1, qm, f_m, m_m):
+        self.work += float(self.loading.applied(qm, f_m, m_m) @ (q1 - self.state.q))
+        self.state = State(t_new, q1, v1, a1)
+        self._loads_now = (t_new, f_1, m_1)
+        self.n_steps += 1
+
+    def _advance(self, t_end, depth) -> bool:
+        if self._attempt(t_end):
+            return True
+        self.n_rejected += 1
+        if depth >= self.max_halvings:
+            return False
+        t_mid = 0.5 * (self.state.t + t_end)
+        return self._advance(t_mid, depth + 1) and self._advance(t_end, depth + 1)
+
+    def _snapshot(self):
+        return (self.state, self.work, self._factor, self._factor_q, self._factor_h,
+                self._loads_now)
+
+    def _restore(self, snap):
+        (self.state, self.work, self._factor, self._factor_q, self._factor_h,
+         self._loads_now) = snap
+
+    def step_to(self, t) -> bool:
+        """Integrate to exactly ``t`` with equal internal steps <= ``h_max``.
+
+        Returns True on success.  On failure (Newton fails even after
+        ``max_halvings`` step halvings) the state is restored to what it was
+        before the call, ``status`` is ``"failed"`` and ``message`` says why.
+        """
+        try:
+            t = float(t)
+        except (TypeError, ValueError):
+            raise ValueError(f"t must be a number [s], got {t!r}") from None
+        t0 = self.state.t
+        if not math.isfinite(t) or t < t0:
+            raise ValueError(f"t must be finite and >= the current time {t0!r} s, got {t!r}")
+        if t == t0:
+            return True
+        snap = self._snapshot()
+        n = max(1, math.ceil((t - t0) / self.h_max * (1.0 - 1e-12)))
+        for i in range(1, n + 1):
+            if not self._advance(t if i == n else t0 + (t - t0) * i / n, 0):
+                self._restore(snap)
+                self.status = "failed"
+                logger.warning("step to t = %r s failed: %s", t, self.message)
+                return False
+        self.status, self.message = "running", None
+        return True
+
+    def step(self) -> None:
+        """Advance by one step of ``h_max`` (with halving); sets ``status``."""
+        self.step_to(self.state.t + self.h_max)
+
+    def positions(self) -> np.ndarray:
+        """Nodal positions (n_nodes, dim) [m]."""
+        return self.model.nodal(self.state.q)[0].copy()
+
+    def velocities(self) -> np.ndarray:
+        """Nodal velocities (n_nodes, dim) [m/s]."""
+        return self.model.nodal(self.state.v)[0].copy()
+
+    def energies(self) -> dict:
+        """Kinetic, strain and gravity potential energy [J]; ``work`` of loads."""
+        s = self.state
+        out = energies(self.model, self.loading, s.q, s.v)
+        out["work"] = self.work
+        return out
+
+    def reaction(self) -> np.ndarray:
+        """Support forces on the beam (n_nodes, dim) [N], zero at free nodes."""
+        s = self.state
+        return reactions(self.model, self._balance(s.q, s.v, s.a, *self._loads_at(s.t)))
+
+    def get_state(self) -> dict:
+        """Complete state as plain data (see :mod:`ancf_model.solvers.checkpoint`)."""
+        return checkpoint.get_state(self)
+
+    def set_state(self, data: dict) -> None:
+        """Restore a state from :meth:`get_state`; ValueError if malformed.
+
+        Nothing is changed when the data are refused.
+        """
+        d = checkpoint.parse_state(self.model, data)
+        factor = None
+        if d["factor_q"] is not None:
+            saved = (self._factor, self._factor_q, self._factor_h, self.n_factorizations)
+            try:
+                self._factorize(d["factor_q"], d["factor_h"])
+            except np.linalg.LinAlgError as err:
+                raise ValueError(f"state field factor_q gives a singular matrix ({err})") from None
+            factor = self._factor
+            self._factor, self._factor_q, self._factor_h, self.n_factorizations = saved
+        self._factor, self._factor_q, self._factor_h = factor, d["factor_q"], d["factor_h"]
+        self.h_max, self.rho_inf, self.work = d["h_max"], d["rho_inf"], d["work"]
+        self.loading.set_forces(d["forces"])
+        self.loading.torques = d["torques"]
+        self.state = State(d["t"], d["q"], d["v"], d["a"])
+        self._loads_now = (d["t"], d["forces"], d["torques"])
+        for k in ("n_steps", "n_newton", "n_factorizations", "n_rejected"):
+            setattr(self, k, d[k])
+        self.status, self.message = "running", None

@@ -1,0 +1,121 @@
+"""Convenience driver: run a :class:`GeneralizedAlpha` over a time grid."""
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dynamics import GeneralizedAlpha
+
+
+@dataclass
+class SimulationResult:
+    """Result of :func:`simulate`.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Output times [s].
+    tip : ndarray, shape (n_t, dim)
+        Tip (last node) positions [m].
+    positions : ndarray, shape (n_t, n_nodes, dim)
+        Nodal positions [m].
+    energy : ndarray, shape (n_t,)
+        Conserved total: kinetic + strain + gravity potential - work of
+        the other external loads [J].
+    energies : dict of ndarray (n_t,)
+        ``"kinetic"``, ``"strain"``, ``"potential"``, ``"work"`` [J].
+    q, v : ndarray, shape (n_t, n_dof)
+        Coordinates and velocities at the output times.
+    success : bool
+    message : str
+    stats : dict
+        ``wall_time`` of the time loop [s], ``n_steps``, ``n_newton``,
+        ``n_factorizations``, ``n_rejected``.
+    """
+
+    t: np.ndarray
+    tip: np.ndarray
+    positions: np.ndarray
+    energy: np.ndarray
+    energies: dict
+    q: np.ndarray
+    v: np.ndarray
+    success: bool
+    message: str
+    stats: dict = field(default_factory=dict)
+
+
+def _grid(t_end, dt):
+    for name, value in (("t_end", t_end), ("dt", dt)):
+        if not isinstance(value, (int, float, np.floating)) or not math.isfinite(value) \
+                or value <= 0:
+            raise ValueError(f"{name} must be a positive number [s], got {value!r}")
+    n = max(1, math.ceil(t_end / dt * (1.0 - 1e-12)))
+    return np.minimum(np.arange(n + 1) * dt, t_end)[:n + 1].copy(), n
+
+
+def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=None,
+             distributed=None, rho_inf: float = 1.0, q0=None, v0=None,
+             save_every: int = 1, **options) -> SimulationResult:
+    """Simulate the beam from rest (or ``q0``, ``v0``) to ``t_end``.
+
+    Parameters
+    ----------
+    model : Model
+    t_end : float
+        End time [s], > 0.
+    dt : float
+        Time step [s], > 0; the last step is shortened to land on ``t_end``.
+    gravity, forces, torques, distributed
+        Loads (see :class:`~ancf_model.loads.Loading`); ``forces(t)`` and
+        ``torques(t)`` may be callables.
+    rho_inf : float
+        Generalized-alpha spectral radius in [0, 1].
+    save_every : int
+        Store every ``save_every``-th step (the last step is always stored).
+    **options
+        Passed to :class:`GeneralizedAlpha` (``newton_tol``, ``max_iter``,
+        ``max_halvings``).
+
+    Returns
+    -------
+    SimulationResult
+        On numerical failure ``success`` is False, ``message`` says why and
+        the arrays end at the last successful output time.
+    """
+    times, n = _grid(t_end, dt)
+    if isinstance(save_every, bool) or not isinstance(save_every, (int, np.integer)) \
+            or save_every < 1:
+        raise ValueError(f"save_every must be an integer >= 1, got {save_every!r}")
+    integ = GeneralizedAlpha(model, h_max=dt * (1.0 + 1e-9), rho_inf=rho_inf, gravity=gravity,
+                             forces=forces, torques=torques, distributed=distributed,
+                             q0=q0, v0=v0, **options)
+    rec = [_record(integ)]
+    message, start = "finished", time.perf_counter()
+    for k in range(1, n + 1):
+        if not integ.step_to(times[k]):
+            message = integ.message
+            break
+        if k % save_every == 0 or k == n:
+            rec.append(_record(integ))
+    wall = time.perf_counter() - start
+    return _result(model, rec, integ.status == "running", message, wall, integ)
+
+
+def _record(integ):
+    e = integ.energies()
+    return integ.state.t, integ.state.q.copy(), integ.state.v.copy(), e
+
+
+def _result(model, rec, success, message, wall, integ):
+    t = np.array([r[0] for r in rec])
+    q = np.array([r[1] for r in rec])
+    v = np.array([r[2] for r in rec])
+    en = {k: np.array([r[3][k] for r in rec]) for k in ("kinetic", "strain", "potential", "work")}
+    pos = q.reshape(len(rec), model.n_nodes, 2, model.dim)[:, :, 0]
+    total = en["kinetic"] + en["strain"] + en["potential"] - en["work"]
+    stats = {"wall_time": wall, "n_steps": integ.n_steps, "n_newton": integ.n_newton,
+             "n_factorizations": integ.n_factorizations, "n_rejected": integ.n_rejected}
+    return SimulationResult(t, pos[:, -1].copy(), pos.copy(), total, en, q, v, success,
+                            message, stats)
