@@ -1,0 +1,123 @@
+"""GeneralizedAlpha stepper behaviour: exact landing, state round trips, failure.
+
+The behaviour is what the FMU relies on (FMI 2.0 doStep semantics): land
+exactly on the communication point, roll back bit-identically, and leave
+the state untouched when a step fails.
+"""
+import json
+
+import numpy as np
+import pytest
+
+import ancf_model as am
+
+
+def pendulum(n=4, **kw):
+    return am.straight_beam("beam2d", length=1.2, n_elements=n, youngs_modulus=0.7e6,
+                            density=5540.0, area=0.0018, second_moment=1.215e-8,
+                            root="pinned", **kw)
+
+
+def stepper(model=None, **kw):
+    opts = dict(h_max=1e-3, rho_inf=1.0, gravity=(0.0, -9.81))
+    opts.update(kw)
+    return am.GeneralizedAlpha(pendulum() if model is None else model, **opts)
+
+
+def same_state(a, b):
+    return (a.state.t == b.state.t and np.array_equal(a.state.q, b.state.q)
+            and np.array_equal(a.state.v, b.state.v) and np.array_equal(a.state.a, b.state.a))
+
+
+def test_step_to_lands_exactly_with_steps_no_larger_than_h_max():
+    integ = stepper()
+    assert integ.step_to(0.0105)
+    assert integ.t == 0.0105
+    assert integ.n_steps == 11  # ceil(10.5 ms / 1 ms) equal sub-steps
+    assert integ.step_to(0.0105)  # zero-length request: a no-op
+    assert integ.n_steps == 11
+    with pytest.raises(ValueError, match="t must be"):
+        integ.step_to(0.001)
+
+
+def test_get_step_set_step_is_bit_identical_also_in_a_new_instance():
+    integ = stepper()
+    integ.set_forces({-1: (0.3, 0.0)})
+    integ.step_to(0.05)
+    saved = integ.get_state()
+    integ.step_to(0.08)
+    reference = integ.get_state()
+    integ.set_state(saved)
+    integ.step_to(0.08)
+    assert same_state(integ, stepper_from(reference))
+    # through JSON (what the FMU serializes) into a fresh stepper
+    blob = json.dumps({k: (v.tolist() if isinstance(v, np.ndarray) else v)
+                       for k, v in saved.items()})
+    fresh = stepper()
+    fresh.set_state(json.loads(blob))
+    fresh.step_to(0.08)
+    assert same_state(fresh, integ)
+
+
+def stepper_from(data):
+    integ = stepper()
+    integ.set_state(data)
+    return integ
+
+
+@pytest.mark.parametrize("mutate,match", [
+    (lambda d: d.pop("q"), "missing"),
+    (lambda d: d.update(q=d["q"][:-1]), "'q'"),
+    (lambda d: d.update(t=float("nan")), "'t'"),
+    (lambda d: d.update(format="pickle"), "format"),
+    (lambda d: d.update(n_dof=3), "DOFs"),
+    (lambda d: d.update(v="__import__('os')"), "'v'"),
+])
+def test_malformed_state_is_refused_and_nothing_changes(mutate, match):
+    integ = stepper()
+    integ.step_to(0.01)
+    before = integ.get_state()
+    bad = integ.get_state()
+    mutate(bad)
+    with pytest.raises(ValueError, match=match):
+        integ.set_state(bad)
+    after = integ.get_state()
+    assert all(np.array_equal(before[k], after[k]) for k in before)
+
+
+def test_failed_step_restores_the_state_and_reports_a_status():
+    # a budget of 2 Newton iterations and one halving cannot carry a sudden
+    # 1 MN tip load on a 12 kg pendulum: the step must fail cleanly
+    integ = stepper(max_halvings=1, max_iter=2)
+    integ.step_to(0.01)
+    before = integ.get_state()
+    integ.set_forces({-1: (0.0, -1e6)})
+    assert integ.step_to(0.02) is False
+    assert integ.status == "failed" and "Newton" in integ.message
+    after = integ.get_state()
+    assert all(np.array_equal(before[k], after[k]) for k in ("t", "q", "v", "a"))
+    integ.set_forces(None)  # the master corrects the input and steps again
+    assert integ.step_to(0.02) and integ.status == "running"
+
+
+def test_damped_cantilever_settles_at_the_static_solution_and_reaction_balances():
+    model = am.straight_beam("beam2d", length=1.0, n_elements=4, youngs_modulus=1e9,
+                             density=1000.0, area=1e-3, second_moment=1e-8,
+                             root="clamped", damping=0.05)
+    load = {-1: (0.0, -2.0)}
+    integ = am.GeneralizedAlpha(model, h_max=2e-3, rho_inf=0.8, forces=load)
+    integ.step_to(8.0)
+    st = am.solve_static(model, forces=load)
+    # omega_1 = 3.516 sqrt(EI / (rho A L^4)) = 11 rad/s, modal damping ratio
+    # mu omega_1 / 2 = 0.28: after 8 s the transient has decayed by e^-25,
+    # leaving only the Newton tolerance (1e-10 L) and round-off
+    np.testing.assert_allclose(integ.positions(), st.positions, rtol=0, atol=1e-8)
+    # support reaction balances the tip load at rest
+    np.testing.assert_allclose(integ.reaction()[0], (0.0, 2.0), rtol=0, atol=1e-6)
+
+
+def test_bad_stepper_arguments_name_the_argument():
+    for kw, name in ((dict(h_max=0.0), "h_max"), (dict(rho_inf=1.5), "rho_inf"),
+                     (dict(max_iter=1), "max_iter"), (dict(q0=np.zeros(3)), "q0")):
+        with pytest.raises(ValueError, match=name):
+            stepper(**kw)
