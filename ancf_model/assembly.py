@@ -54,13 +54,14 @@ def element_vectors(q: np.ndarray, dim: int) -> np.ndarray:
 
 def gather(model, q: np.ndarray) -> np.ndarray:
     """Element nodal vectors ``(r_a, r'_a, r_b, r'_b)``, (n_elements, 4, dim)."""
-    return element_vectors(q, model.dim)
+    return q.reshape(-1, model.dim)[model.element_index]
 
 
 def scatter(model, fe: np.ndarray) -> np.ndarray:
     """Sum element vectors (n_elements, 4, dim) into a global vector."""
-    out = np.zeros((model.n_nodes, 2, model.dim), dtype=fe.dtype)
-    out[:-1] += fe[:, :2]
+    out = np.empty((model.n_nodes, 2, model.dim), dtype=fe.dtype)
+    out[:-1] = fe[:, :2]
+    out[-1] = 0.0
     out[1:] += fe[:, 2:]
     return out.ravel()
 
@@ -148,6 +149,19 @@ def damping_kernels(model, q: np.ndarray, v: np.ndarray, matrix: bool = False):
     h_ax = ea_w[..., None, None] * grad_e[..., :, None] * grad_e[..., None, :]
     h_b = ei_w[..., None, None] * np.einsum("egcx,egcy->egxy", grad_k, grad_k)
     return fe, element_matrix(model, h_ax, h_b)
+
+
+def inertia_and_internal_force(model, q: np.ndarray, acc: np.ndarray) -> np.ndarray:
+    """``M acc + dU/dq`` [N] in one pass over elements (the time-loop hot path).
+
+    The mass term is integrated with the 5 axial Gauss points, exact for
+    the degree-6 integrand of the consistent mass matrix.  Damping is not
+    included (see :func:`damping_kernels`).
+    """
+    d = model.dim
+    e = np.concatenate((q.reshape(-1, d), acc.reshape(-1, d)), axis=1)[model.element_index]
+    stack = model.kernels.hot_stack(model, model.G_dyn @ e)
+    return scatter(model, model.G_dyn_t @ stack)
 
 
 def internal_force(model, q: np.ndarray, v=None) -> np.ndarray:

@@ -140,8 +140,12 @@ class Loading:
         m = self._nodal_torques(self._torques_fn(t)) if self._torques_fn else self.torques
         return f, m
 
-    def applied(self, q: np.ndarray, forces: np.ndarray, torques: np.ndarray) -> np.ndarray:
-        """External force other than gravity, for given nodal loads, at ``q``."""
-        out = self.line_force + torque_force(self.model, q, torques)
+    def force_part(self, forces: np.ndarray) -> np.ndarray:
+        """Line load plus nodal forces (n_nodes, dim) as a generalized force."""
+        out = self.line_force.copy()
         out.reshape(self.model.n_nodes, 2, self.model.dim)[:, 0] += forces
         return out
+
+    def applied(self, q: np.ndarray, forces: np.ndarray, torques: np.ndarray) -> np.ndarray:
+        """External force other than gravity, for given nodal loads, at ``q``."""
+        return self.force_part(forces) + torque_force(self.model, q, torques)

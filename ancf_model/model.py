@@ -65,6 +65,12 @@ class Model:
     Tt: sp.csr_matrix
     pattern: assembly.Pattern
     mass_elements: np.ndarray
+    element_index: np.ndarray
+    G_dyn: np.ndarray
+    G_dyn_t: np.ndarray
+    hot: dict = None
+    _free_rows: np.ndarray = None
+    _selection: bool = False
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -75,8 +81,7 @@ class Model:
     EA = property(lambda self: self.youngs_modulus * self.area, doc="Axial stiffness [N].")
     EI = property(lambda self: self.youngs_modulus * self.second_moment,
                   doc="Bending stiffness [N m^2].")
-    length = property(lambda self: float(np.sum(self.mesh.lengths)),
-                      doc="Reference length [m].")
+    length = property(lambda self: self.hot["length"], doc="Reference length [m].")
     mass = property(lambda self: self.density * self.area * self.length, doc="Mass [kg].")
 
     def gravity_force(self, gravity) -> np.ndarray:
@@ -85,11 +90,42 @@ class Model:
 
     def reduce(self, r: np.ndarray) -> np.ndarray:
         """Project a full vector on the free coordinates: ``T^T r``."""
-        return self.Tt @ r
+        rows = self.free_rows
+        if self.pattern_is_selection:
+            return r[rows]
+        return np.bincount(self.target[rows], weights=self.coef[rows] * r[rows],
+                           minlength=self.n_red)
+
+    def lift(self, z: np.ndarray) -> np.ndarray:
+        """Full vector ``T z`` of free-coordinate values ``z``."""
+        out = np.zeros(self.n_dof)
+        rows = self.free_rows
+        out[rows] = z[self.target[rows]] if self.pattern_is_selection \
+            else self.coef[rows] * z[self.target[rows]]
+        return out
 
     def expand(self, z: np.ndarray) -> np.ndarray:
         """Full coordinates ``q = q_fixed + T z``."""
-        return self.q_fixed + self.T @ z
+        return self.q_fixed + self.lift(z)
+
+    @property
+    def free_rows(self) -> np.ndarray:
+        """Full DOF indices that map to a free coordinate."""
+        return self._free_rows
+
+    @property
+    def free_slice(self):
+        """``slice`` of the free DOFs when they are one contiguous block of
+        identity columns of ``T`` (free or pinned supports only), else None."""
+        rows = self._free_rows
+        if self._selection and rows.size and rows[-1] - rows[0] + 1 == rows.size:
+            return slice(int(rows[0]), int(rows[-1]) + 1)
+        return None
+
+    @property
+    def pattern_is_selection(self) -> bool:
+        """True when ``T`` only selects DOFs (no clamped slope direction)."""
+        return self._selection
 
     def nodal(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Split ``q`` into positions and slopes, each (n_nodes, dim)."""
@@ -122,9 +158,10 @@ def _check_vector(name: str, value, dim: int, nonzero: bool = False) -> np.ndarr
 
 
 def _supports(root: str, supports, n_nodes: int) -> dict:
+    if root not in dofs.SUPPORTS:
+        raise ValueError(f"root must be one of {dofs.SUPPORTS}, got {root!r}")
     table = {} if supports is None else dict(supports)
-    if root is not None:
-        table.setdefault(0, root)
+    table.setdefault(0, root)
     out = {}
     for node, kind in table.items():
         if kind not in dofs.SUPPORTS:
@@ -160,7 +197,12 @@ def _tables(mesh: BeamMesh) -> dict:
     l = mesh.lengths
     d1a, d1b, d2b = hermite(xa, l, 1), hermite(xb, l, 1), hermite(xb, l, 2)
     G = np.ascontiguousarray(np.concatenate((d1a, d1b, d2b), axis=1))
+    # hot path: r', r'' at the shared points and r (for the mass term)
+    G_dyn = np.ascontiguousarray(np.concatenate((d1b, d2b, hermite(xb, l, 0)), axis=1))
+    index = 2 * np.arange(mesh.n_elements)[:, None] + np.arange(4)
     return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)), D1a=d1a,
+                G_dyn=G_dyn, G_dyn_t=np.ascontiguousarray(np.swapaxes(G_dyn, 1, 2)),
+                element_index=index,
                 Db=np.stack((d1b, d2b), axis=2), wa=wa[None] * l[:, None],
                 wb=wb[None] * l[:, None])
 
@@ -189,7 +231,12 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     target, coef, q_fixed = dofs.reduction(q0, dim, supports)
     T = dofs.reduction_matrix(target, coef)
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
-    for arr in (q0, eps0, k0, q_fixed, *tab.values()):
+    rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \
+        mat["youngs_modulus"] * mat["second_moment"]
+    tab["hot"] = dict(ea_w=ea * tab["wa"], ei_w=ei * tab["wb"], rho_a_w=rho_a * tab["wa"],
+                      one_eps0=1.0 + eps0, k0=k0, length=float(np.sum(mesh.lengths)))
+    for arr in (q0, eps0, k0, q_fixed, *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
+                *(v for v in tab.values() if isinstance(v, np.ndarray))):
         arr.setflags(write=False)
     model = Model(element=kern.ELEMENT, strain=strain, mesh=mesh,
                   supports=tuple(sorted(supports.items())), kernels=kern, q0=q0,
@@ -198,6 +245,11 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
                   pattern=assembly.make_pattern(mesh.n_elements, dim, target, coef),
                   mass_elements=me, **tab, **mat)
     object.__setattr__(model, "mass_matrix", assembly.full_csr(model, me))
+    rows = np.flatnonzero(target >= 0)
+    rows.setflags(write=False)
+    object.__setattr__(model, "_free_rows", rows)
+    object.__setattr__(model, "_selection", bool(np.all(coef[rows] == 1.0)
+                                                   and np.all(np.diff(target[rows]) == 1)))
     return model
 
 

@@ -33,7 +33,9 @@ curvature ``k = (r' x r'') / |r'|**3`` (Frenet curvature).
 Strain energy ``U = 1/2 int (EA (eps - eps0)**2 + EI (k - k0)**2) dx`` with
 ``eps0``, ``k0`` the values in the reference configuration, so a curved
 reference is stress free.  Full Gauss integration: 5 points per element for
-the axial term (integrand of high degree), 3 points for the bending term.
+the axial term (integrand of high degree; 3 would under-integrate it) and
+the same 5 points for the bending term (3 would suffice; sharing the points
+lets the time-loop kernel evaluate ``r'`` and ``|r'|`` once for both).
 """
 from dataclasses import dataclass
 
@@ -42,7 +44,7 @@ import numpy as np
 STRAIN_MODELS = ("elastic-line", "green")
 #: Gauss points per element for the axial and the bending term.
 N_GAUSS_AXIAL = 5
-N_GAUSS_BENDING = 3
+N_GAUSS_BENDING = 5
 
 
 @dataclass(frozen=True)

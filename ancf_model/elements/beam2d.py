@@ -87,3 +87,36 @@ def reference_curvature(a, b, strain: str) -> np.ndarray:
 def curvature_gradient(a, b, strain: str) -> np.ndarray:
     """Gradient of the curvature component(s), shape (..., 1, 4), for damping."""
     return curvature(a, b, strain, 1)[1][..., None, :]
+
+
+
+def hot_stack(model, x: np.ndarray) -> np.ndarray:
+    """Quadrature-point forces for ``M acc + dU/dq`` in 2D (time-loop hot path).
+
+    ``x`` (ne, 3 n, 4) holds ``G_dyn @ [q | acc]``: rows ``r'``, ``r''`` and
+    ``r`` at the ``n`` shared Gauss points (see
+    :func:`ancf_model.assembly.inertia_and_internal_force`).  Planar vectors
+    are complex numbers ``a = a_x + i a_y`` (``a x b = Im(conj(a) b)``,
+    ``J a = i a``), which halves the number of array operations; the result
+    equals the generic kernels to round-off (tested).  Returns the stack
+    (ne, 3 n, 2) to be multiplied by ``G_dyn^T``.
+    """
+    hot, n = model.hot, model.n_gauss[0]
+    z = x.view(np.complex128)
+    a, b = z[:, :n, 0], z[:, n:2 * n, 0]
+    out = np.empty(z.shape[:2], dtype=np.complex128)
+    norm = np.abs(a)
+    g = norm * norm
+    if model.strain == "elastic-line":
+        axial = hot["ea_w"] * (norm - hot["one_eps0"]) / norm
+        h = 1.0 / g
+    else:
+        axial = hot["ea_w"] * (0.5 * g - 0.5 - model.eps0)
+        h = 1.0 / (g * norm)
+    c = (a.conjugate() * b).imag
+    sh = hot["ei_w"] * (c * h - hot["k0"]) * h
+    p = curvature_exponent(model.strain)
+    np.subtract((axial - p * sh * c / g) * a, 1j * (sh * b), out=out[:, :n])
+    np.multiply(1j * sh, a, out=out[:, n:2 * n])
+    np.multiply(hot["rho_a_w"], z[:, 2 * n:, 1], out=out[:, 2 * n:])
+    return out.view(np.float64).reshape(z.shape[0], z.shape[1], 2)

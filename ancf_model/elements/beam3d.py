@@ -10,7 +10,7 @@ the smooth ``K2 / 2``.
 """
 import numpy as np
 
-from .base import BeamElement, curvature_exponent
+from .base import BeamElement, axial_strain, curvature_exponent
 
 ELEMENT = BeamElement(name="beam3d", dim=3)
 
@@ -81,8 +81,17 @@ def bending_energy(a, b, k0, strain: str, order: int = 1):
 
 
 def reference_curvature(a, b, strain: str) -> np.ndarray:
-    """Reference value stored by the model: curvature magnitude ``|k0|``."""
-    return np.sqrt(_curvature_squared(a, b, strain, 0)[0])
+    """Reference value stored by the model: curvature magnitude ``|k0|``.
+
+    ``K2 = (g beta - d**2) / g**p`` suffers cancellation for a straight
+    reference; values below round-off (relative to ``g beta / g**p``) are
+    set to exactly zero so that straight beams use the smooth energy.
+    """
+    k2 = _curvature_squared(a, b, strain, 0)[0]
+    p = curvature_exponent(strain)
+    g = np.sum(a * a, axis=-1)
+    scale = np.sum(b * b, axis=-1) * g ** (1 - p)
+    return np.sqrt(np.where(k2 > 1e-12 * scale, k2, 0.0))
 
 
 def _cross_matrix(v):
@@ -102,3 +111,14 @@ def curvature_gradient(a, b, strain: str) -> np.ndarray:
     da = -h[..., None, None] * _cross_matrix(b) + 2.0 * h1[..., None, None] * _outer(c, a)
     db = h[..., None, None] * _cross_matrix(a)
     return np.concatenate((da, db), axis=-1)
+
+
+
+def hot_stack(model, x: np.ndarray) -> np.ndarray:
+    """Quadrature-point forces for ``M acc + dU/dq`` in 3D (see beam2d.hot_stack)."""
+    hot, n = model.hot, model.n_gauss[0]
+    a, b, acc = x[:, :n, :3], x[:, n:2 * n, :3], x[:, 2 * n:, 3:]
+    eps, grad = axial_strain(a, model.strain, 1)
+    gb = hot["ei_w"][..., None] * bending_energy(a, b, hot["k0"], model.strain, 1)[1]
+    return np.concatenate(((hot["ea_w"] * (eps - model.eps0))[..., None] * grad + gb[..., :3],
+                           gb[..., 3:], hot["rho_a_w"][..., None] * acc), axis=1)

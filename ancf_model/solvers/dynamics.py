@@ -29,13 +29,16 @@ import math
 import numpy as np
 
 from .. import assembly
-from ..loads import Loading
+from ..loads import Loading, torque_force
 from ..postprocess import energies, reactions
 from ..state import State
 from . import checkpoint
 from .linear import BandedFactor
 
 logger = logging.getLogger(__name__)
+
+#: measured contraction rate above which the next step refactors
+REFACTOR_RATE = 0.1
 
 
 
@@ -119,6 +122,7 @@ class GeneralizedAlpha:
         q = model.expand(model.reduce(q - model.q_fixed))
         v = model.T @ model.reduce(self._vector("v0", np.zeros(model.n_dof) if v0 is None else v0))
         self._factor, self._factor_q, self._factor_h = None, None, 0.0
+        self._load_cache = None
         self._loads_now = (float(t0),) + self.loading.nodal_at(float(t0))
         self.state = State(float(t0), q, v, self._initial_acceleration(q, v))
         self.work = 0.0
@@ -143,6 +147,20 @@ class GeneralizedAlpha:
         return (mdl.mass_matrix @ acc + assembly.internal_force(mdl, q, v)
                 - ld.gravity_force - ld.applied(q, forces, torques))
 
+    def _dynamic_residual(self, q, v, acc, ext, torques):
+        """Negative residual ``ext + Q_T - M acc - Q_int`` (time-loop hot path).
+
+        ``ext`` is the torque-free external force; ``v`` (damping) and
+        ``torques`` may be None when they vanish.
+        """
+        mdl = self.model
+        r = ext - assembly.inertia_and_internal_force(mdl, q, acc)
+        if v is not None:
+            r -= assembly.scatter(mdl, assembly.damping_kernels(mdl, q, v)[0])
+        if torques is not None:
+            r += torque_force(mdl, q, torques)
+        return r
+
     @property
     def t(self) -> float:
         """Current time [s]."""
@@ -161,53 +179,84 @@ class GeneralizedAlpha:
     def _factorize(self, q, h):
         am, af, gamma, beta = coefficients(self.rho_inf)
         mdl = self.model
-        ab = (1.0 - am) / ((1.0 - af) * beta * h * h) * self._mass_band
-        ab = ab + assembly.banded(mdl, assembly.element_kernels(mdl, q, 2)[2])
+        # d(residual)/dq_{n+1} = (1 - af) S: factored so that dz = (...)^-1 (-r)
+        ab = (1.0 - am) / (beta * h * h) * self._mass_band
+        ab = ab + (1.0 - af) * assembly.banded(mdl, assembly.element_kernels(mdl, q, 2)[2])
         if mdl.damping > 0.0:
             ce = assembly.damping_kernels(mdl, q, np.zeros_like(q), matrix=True)[1]
-            ab = ab + gamma / (beta * h) * assembly.banded(mdl, ce)
+            ab = ab + (1.0 - af) * gamma / (beta * h) * assembly.banded(mdl, ce)
         self._factor = BandedFactor(ab)
         self._factor_q, self._factor_h = q.copy(), h
         self.n_factorizations += 1
 
     def _attempt(self, t_new) -> bool:
-        """One step to ``t_new``; on success the state is replaced."""
+        """One step to ``t_new``; on success the state is replaced.
+
+        Modified Newton on the increment ``q_{n+1} - q_n``.  The iteration
+        tracks the alpha-averaged ``q``, ``a`` (and ``v`` with damping)
+        directly.  It stops when the estimated error ``rate / (1 - rate) *
+        |dz|`` is below tolerance, the contraction rate being measured in this
+        step (so at least two iterations), or when a correction is below
+        tolerance by itself.  Accepting one iteration on a remembered rate
+        was tried and rejected: the Newton error in ``q`` enters the
+        acceleration multiplied by ``1 / (beta h^2)`` and, undamped at
+        ``rho_inf = 1``, accumulates over the steps.
+        """
         s, mdl = self.state, self.model
         h = t_new - s.t
         am, af, gamma, beta = coefficients(self.rho_inf)
-        f_n, m_n = self._loads_at(s.t)
-        f_1, m_1 = self._loads_at(t_new)
-        f_m, m_m = (1 - af) * f_1 + af * f_n, (1 - af) * m_1 + af * m_n
-        q1 = s.q + h * s.v + 0.5 * h * h * s.a
-        v1, a1 = s.v + h * s.a, s.a.copy()
+        try:
+            f_1, m_1 = self._loads_at(t_new)
+        except ValueError as err:  # a load callable returned a bad value
+            self.message = f"loads at t = {t_new:.9g} s are invalid: {err}"
+            return False
+        f_m, m_m, applied, ext = self._step_loads(s.t, f_1, m_1, af)
         cq, cv, tol = 1.0 / (beta * h * h), gamma / (beta * h), self.newton_tol * mdl.length
+        pred = h * s.v + (0.5 * h * h) * s.a       # q_{n+1} - q_n, constant acceleration
+        u = np.zeros_like(pred)                     # Newton correction of q_{n+1}
+        qm0 = s.q + (1 - af) * pred
+        qm, accm = qm0, s.a
+        vm = vm0 = s.v + ((1 - af) * h) * s.a if mdl.damping > 0.0 else None
+        c_acc, c_vel = (1 - am) * cq, (1 - af) * cv
+        free, torque = mdl.free_slice, m_m.any()
         fresh, prev = False, None
         with np.errstate(all="ignore"):
             for _ in range(self.max_iter):
-                qm = (1 - af) * q1 + af * s.q
                 try:
                     if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
                         self._factorize(qm, h)
                         fresh, prev = True, None
-                    r = mdl.reduce(self._balance(qm, (1 - af) * v1 + af * s.v,
-                                                 (1 - am) * a1 + am * s.a, f_m, m_m))
-                    dz = self._factor.solve(r) * (-1.0 / (1 - af))
+                    r = self._dynamic_residual(qm, vm, accm, ext, m_m if torque else None)
+                    dz = self._factor.solve(r[free] if free is not None else mdl.reduce(r))
                 except np.linalg.LinAlgError as err:
                     self.message = f"iteration matrix is singular at t = {s.t:.9g} s ({err})"
                     return False
-                dq = mdl.T @ dz
-                q1, v1, a1 = q1 + dq, v1 + cv * dq, a1 + cq * dq
+                if free is not None:
+                    u[free] += dz
+                else:
+                    u += mdl.lift(dz)
+                qm = qm0 + (1 - af) * u
+                accm = s.a + c_acc * u
+                if vm is not None:
+                    vm = vm0 + c_vel * u
                 self.n_newton += 1
-                err = np.max(np.abs(dz))
+                err = abs(dz).max()
                 if not math.isfinite(err):
                     self.message = f"Newton iterate is not finite at t = {s.t:.9g} s"
                     return False
-                rate = None if prev is None else err / prev
+                rate = err / prev if prev is not None else None
                 if err <= tol or (rate is not None and rate < 1.0
                                   and rate / (1.0 - rate) * err <= tol):
-                    self._accept(t_new, q1, v1, a1, f_1, m_1, (1 - af) * q1 + af * s.q, f_m, m_m)
+                    if rate is not None and rate > REFACTOR_RATE and not fresh:
+                        self._factor = None  # slow contraction: refactor next step
+                    total = pred + u
+                    work = float(applied @ total)
+                    if torque:
+                        work += float(torque_force(mdl, qm, m_m) @ total)
+                    self._accept(t_new, s.q + total, s.v + h * s.a + cv * u, s.a + cq * u,
+                                 f_1, m_1, work)
                     return True
-                if rate is not None and rate > 0.5:
+                if prev is not None and rate > 0.5:
                     if fresh and rate > 1.0:
                         break
                     if not fresh:
@@ -216,11 +265,32 @@ class GeneralizedAlpha:
         self.message = (f"Newton did not converge at t = {s.t:.9g} s with step {h:.3g} s")
         return False
 
-    def _accept(self, t_new, q1, v1, a1, f_1, m_1, qm, f_m, m_m):
-        self.work += float(self.loading.applied(qm, f_m, m_m) @ (q1 - self.state.q))
+    def _accept(self, t_new, q1, v1, a1, f_1, m_1, work):
+        self.work += work
         self.state = State(t_new, q1, v1, a1)
         self._loads_now = (t_new, f_1, m_1)
         self.n_steps += 1
+
+    def _step_loads(self, t, f_1, m_1, af):
+        """Averaged nodal loads of a step and the resulting constant forces.
+
+        Returns ``f_m, m_m`` (nodal forces, torques at ``t_{n+1-alpha_f}``),
+        the generalized applied force without gravity and the total
+        torque-free external force.  Cached while the loads do not change.
+        """
+        f_n, m_n = self._loads_at(t)
+        key = (f_n, m_n, f_1, m_1)
+        cache = self._load_cache
+        if cache is not None and cache[2] == af and all(x is y for x, y in zip(cache[0], key)):
+            return cache[1]
+        if f_n is f_1 and m_n is m_1:
+            f_m, m_m = f_1, m_1
+        else:
+            f_m, m_m = (1 - af) * f_1 + af * f_n, (1 - af) * m_1 + af * m_n
+        applied = self.loading.force_part(f_m)
+        out = (f_m, m_m, applied, self.loading.gravity_force + applied)
+        self._load_cache = (key, out, af)
+        return out
 
     def _advance(self, t_end, depth) -> bool:
         if self._attempt(t_end):

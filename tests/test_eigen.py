@@ -1,0 +1,179 @@
+"""Linear vibration of ANCF beams about the straight reference configuration.
+
+References
+----------
+* Clamped-free Euler-Bernoulli beam: omega_n = (beta_n L)^2 sqrt(EI/(rho A L^4)),
+  beta_n L the roots of cos x cosh x = -1 (``data/cantilever_frequencies.csv``, from
+  /work/shared/REFERENCE.md section 3); mode shape
+  phi(x) = cosh bx - cos bx - s (sinh bx - sin bx), s = (cosh bL + cos bL)/(sinh bL + sin bL).
+* Clamped-free bar: omega = (2n - 1) pi/(2L) sqrt(E/rho).
+* Classical finite elements (cubic Hermite, consistent mass; e.g. Przemieniecki, Theory
+  of Matrix Structural Analysis, 1968): linearised about the straight configuration,
+  the ANCF thin beam is exactly the Hermite bending element plus a cubic-Hermite bar,
+  so its frequencies must equal those of these textbook matrices on the same mesh.
+  Their bending error is ~ (beta h)^4 / 1440 (1.5e-4 for mode 4 on 16 elements).
+
+Section: L = 2 m, 0.1 m x 0.1 m steel (L/r = 69), so the first axial mode (4046 rad/s)
+falls between bending modes 3 and 4 and five modes contain four bending and one axial.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+from scipy.optimize import brentq
+
+import ancf_model as am
+
+DATA = Path(__file__).parent / "data"
+STRAINS = ("elastic-line", "green")
+
+LENGTH = 2.0
+SIDE = 0.1
+AREA = SIDE**2
+SECOND_MOMENT = SIDE**4 / 12.0
+YOUNG = 2.07e11
+DENSITY = 7800.0
+
+
+def beta_l():
+    """beta_n L, n = 1..4, from the data file."""
+    return np.loadtxt(DATA / "cantilever_frequencies.csv", delimiter=",", comments="#")[:, 1]
+
+
+def bending_exact():
+    return beta_l()**2 * np.sqrt(YOUNG * SECOND_MOMENT / (DENSITY * AREA * LENGTH**4))
+
+
+AXIAL_EXACT = np.pi / (2 * LENGTH) * np.sqrt(YOUNG / DENSITY)
+
+
+def cantilever(n_elements=16, strain="elastic-line"):
+    return am.straight_beam("beam2d", length=LENGTH, n_elements=n_elements,
+                            youngs_modulus=YOUNG, density=DENSITY, area=AREA,
+                            second_moment=SECOND_MOMENT, root="clamped", strain=strain)
+
+
+def split_modes(model, n_modes=5):
+    """(bending omegas, bending shapes, axial omegas) classified by the mode shapes.
+
+    A bending mode moves the nodes across the beam (y), an axial mode along it (x).
+    """
+    omega, shapes = am.eigen_modes(model, n_modes=n_modes)
+    along = np.linalg.norm(shapes[:, :, 0], axis=1)
+    across = np.linalg.norm(shapes[:, :, 1], axis=1)
+    axial = along > across
+    return omega[~axial], shapes[~axial], omega[axial]
+
+
+def hermite_fe(n_elements):
+    """Frequencies [rad/s] of the classical Hermite beam + cubic-Hermite bar (clamped).
+
+    Bending DOFs (v, v') per node; bar DOFs (u, u') per node, u' free at the clamp.
+    """
+    h = LENGTH / n_elements
+    mass = DENSITY * AREA * h / 420 * np.array(
+        [[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+         [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+    bend = YOUNG * SECOND_MOMENT / h**3 * np.array(
+        [[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
+         [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
+    bar = YOUNG * AREA / (30 * h) * np.array(
+        [[36, 3 * h, -36, 3 * h], [3 * h, 4 * h * h, -3 * h, -h * h],
+         [-36, -3 * h, 36, -3 * h], [3 * h, -h * h, -3 * h, 4 * h * h]])
+    n = 2 * (n_elements + 1)
+    big_m, big_kb, big_ka = (np.zeros((n, n)) for _ in range(3))
+    for e in range(n_elements):
+        s = slice(2 * e, 2 * e + 4)
+        big_m[s, s] += mass
+        big_kb[s, s] += bend
+        big_ka[s, s] += bar
+    w_bend = np.sqrt(sla.eigh(big_kb[2:, 2:], big_m[2:, 2:], eigvals_only=True))
+    w_axial = np.sqrt(sla.eigh(big_ka[1:, 1:], big_m[1:, 1:], eigvals_only=True))
+    return w_bend, w_axial
+
+
+def test_beta_table_are_roots_of_frequency_equation():
+    for i, value in enumerate(beta_l()):
+        root = brentq(lambda x: np.cos(x) * np.cosh(x) + 1.0, (i + 0.3) * np.pi,
+                      (i + 0.8) * np.pi, xtol=1e-14)
+        assert value == pytest.approx(root, abs=1e-8)  # the table has 8 decimals
+
+
+@pytest.mark.parametrize("strain", STRAINS)
+def test_bending_frequencies_analytic(strain):
+    bend, _, axial = split_modes(cantilever(16, strain))
+    assert bend.size == 4 and axial.size == 1
+    err = bend / bending_exact() - 1.0
+    # Modes 1-3: 1e-4 (issue). Mode 4: the exact Euler-Bernoulli Hermite element on
+    # 16 elements is 1.51e-4 high ((beta h)^4/1440), so 1e-4 is unattainable; 2e-4
+    # still rejects any element error beyond the classical one. Mode 4 is checked at
+    # 1e-4 on 24 elements below.
+    tol = np.array([1e-4, 1e-4, 1e-4, 2e-4])
+    assert np.all(np.abs(err) < tol), err
+
+
+def test_bending_frequencies_analytic_fine_mesh():
+    bend, _, _ = split_modes(cantilever(24))
+    err = bend / bending_exact() - 1.0
+    # Classical error on 24 elements is <= 3.0e-5; the issue's 1e-4 applies.
+    assert np.all(np.abs(err) < 1e-4), err
+
+
+@pytest.mark.parametrize("strain", STRAINS)
+def test_axial_frequency_analytic(strain):
+    _, _, axial = split_modes(cantilever(16, strain))
+    # 1e-4 (issue); the cubic bar element with a free root stretch is within 1e-11.
+    assert axial[0] / AXIAL_EXACT - 1.0 == pytest.approx(0.0, abs=1e-4)
+
+
+@pytest.mark.parametrize("n_elements", [4, 16])
+def test_frequencies_equal_classical_hermite_fe(n_elements):
+    bend, _, axial = split_modes(cantilever(n_elements), n_modes=8)
+    w_bend, w_axial = hermite_fe(n_elements)
+    # Same discrete problem solved by two codes: equal to eigen-solver round-off
+    # (~1e-9 for mode 1, whose eigenvalue is 1e-10 of the largest one); 1e-8.
+    np.testing.assert_allclose(bend, w_bend[:bend.size], rtol=1e-8)
+    np.testing.assert_allclose(axial, w_axial[:axial.size], rtol=1e-8)
+
+
+def test_bending_convergence_rate():
+    exact = bending_exact()
+    n_list = np.array([8, 16, 32])
+    errors = np.array([split_modes(cantilever(n))[0][:4] / exact - 1.0 for n in n_list])
+    for mode in (1, 2, 3):  # mode 1 at 32 elements (1e-8) is near solver round-off
+        slope = np.polyfit(np.log(n_list), np.log(errors[:, mode]), 1)[0]
+        # Cubic Hermite frequencies converge as h^4 (pre-asymptotic slope 3.9 for
+        # mode 4 at n = 8); +-0.3 distinguishes order 4 from orders 3 and 5.
+        assert -4.3 < slope < -3.7, (mode, slope)
+    assert np.all(errors > 0)  # consistent mass: Rayleigh-Ritz upper bounds
+
+
+def test_natural_frequencies_match_eigen_modes():
+    model = cantilever(8)
+    omega = am.natural_frequencies(model, n_modes=5)
+    omega2, shapes = am.eigen_modes(model, n_modes=5)
+    assert shapes.shape == (5, model.n_nodes, 2)
+    assert np.all(np.diff(omega) > 0)  # ascending
+    np.testing.assert_allclose(omega, omega2, rtol=1e-12)  # the same problem
+
+
+def analytic_mode(n, x):
+    b = beta_l()[n] / LENGTH
+    s = ((np.cosh(b * LENGTH) + np.cos(b * LENGTH))
+         / (np.sinh(b * LENGTH) + np.sin(b * LENGTH)))
+    return np.cosh(b * x) - np.cos(b * x) - s * (np.sinh(b * x) - np.sin(b * x))
+
+
+@pytest.mark.parametrize("mode", [0, 1, 2])
+def test_bending_mode_shapes_analytic(mode):
+    model = cantilever(16)
+    _, shapes, _ = split_modes(model)
+    x = np.linspace(0.0, LENGTH, model.n_nodes)
+    ref = analytic_mode(mode, x)
+    got = shapes[mode, :, 1] * ref[-1] / shapes[mode, -1, 1]  # same tip amplitude
+    # Nodal mode-shape error of the classical Hermite element on 16 elements is
+    # 1e-10, 3e-8, 7e-7 of the tip amplitude for modes 1-3 (textbook matrices above);
+    # 1e-5 keeps a margin of 14 for mode 3 and rejects any wrong shape.
+    assert np.max(np.abs(got - ref)) < 1e-5 * abs(ref[-1])
+    assert np.max(np.abs(shapes[mode, :, 0])) < 1e-8 * np.max(np.abs(shapes[mode, :, 1]))
