@@ -233,7 +233,7 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
     rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \
         mat["youngs_modulus"] * mat["second_moment"]
-    tab["hot"] = dict(ea_w=ea * tab["wa"], ei_w=ei * tab["wb"], rho_a_w=rho_a * tab["wa"],
+    tab["hot"] = dict(ea_w=ea * tab["wa"], ei_w2=2.0 * ei * tab["wb"], rho_a_w=rho_a * tab["wa"],
                       one_eps0=1.0 + eps0, k0=k0, length=float(np.sum(mesh.lengths)))
     for arr in (q0, eps0, k0, q_fixed, *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
                 *(v for v in tab.values() if isinstance(v, np.ndarray))):

@@ -142,3 +142,17 @@ def test_torque_stiffness_is_the_derivative_of_the_torque_force(dim):
         jac[np.ix_(idx, idx)] += block
     ref = complex_step_jacobian(lambda x: torque_force(model, x, torques), q)
     np.testing.assert_allclose(jac, ref, rtol=0, atol=1e-12 * np.max(np.abs(ref)))
+
+
+@pytest.mark.parametrize("element,strain,curved", CASES)
+def test_time_loop_kernel_equals_mass_matrix_plus_internal_force(element, strain, curved):
+    """The fused hot-path kernel (complex arithmetic in 2D, quadrature mass) must
+    equal M a + dU/dq from the generic kernels and the analytic mass matrix."""
+    model = make(element, strain, curved, n=5)
+    rng = np.random.default_rng(5)
+    q = model.q0 + 0.1 * rng.standard_normal(model.n_dof)
+    acc = rng.standard_normal(model.n_dof)
+    fused = assembly.inertia_and_internal_force(model, q, acc)
+    reference = model.mass_matrix @ acc + assembly.internal_force(model, q)
+    # same sums in another order: round-off only (5-point Gauss is exact for S^T S)
+    np.testing.assert_allclose(fused, reference, rtol=0, atol=1e-13 * np.max(np.abs(reference)))

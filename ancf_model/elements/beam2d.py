@@ -109,14 +109,15 @@ def hot_stack(model, x: np.ndarray) -> np.ndarray:
     g = norm * norm
     if model.strain == "elastic-line":
         axial = hot["ea_w"] * (norm - hot["one_eps0"]) / norm
-        h = 1.0 / g
+        k = (a.conjugate() * b).imag / g                  # curvature
+        s2 = hot["ei_w2"] * (k - hot["k0"]) / g           # 2 EI w (k - k0) / |r'|^2
+        np.subtract((axial - s2 * k) * a, 0.5j * (s2 * b), out=out[:, :n])
     else:
         axial = hot["ea_w"] * (0.5 * g - 0.5 - model.eps0)
-        h = 1.0 / (g * norm)
-    c = (a.conjugate() * b).imag
-    sh = hot["ei_w"] * (c * h - hot["k0"]) * h
-    p = curvature_exponent(model.strain)
-    np.subtract((axial - p * sh * c / g) * a, 1j * (sh * b), out=out[:, :n])
-    np.multiply(1j * sh, a, out=out[:, n:2 * n])
+        c = (a.conjugate() * b).imag
+        k = c / (g * norm)
+        s2 = hot["ei_w2"] * (k - hot["k0"]) / (g * norm)
+        np.subtract((axial - 1.5 * s2 * c / g) * a, 0.5j * (s2 * b), out=out[:, :n])
+    np.multiply(0.5j * s2, a, out=out[:, n:2 * n])
     np.multiply(hot["rho_a_w"], z[:, 2 * n:, 1], out=out[:, 2 * n:])
     return out.view(np.float64).reshape(z.shape[0], z.shape[1], 2)
