@@ -56,14 +56,19 @@ def _vector(value, dim: int, name: str) -> np.ndarray:
     return v
 
 
-def torque_force(model, q: np.ndarray, torques: np.ndarray) -> np.ndarray:
-    """Generalized force of nodal torques at ``q`` [N m on slope DOFs]."""
-    out = np.zeros(q.size, dtype=q.dtype)
+def _loaded_slopes(model, q, torques):
+    """(node, slope DOF indices, slope r', |r'|^2) of every node with a torque."""
     nodes = np.flatnonzero(torques if torques.ndim == 1 else np.any(torques, axis=1))
     for k in nodes:
         idx = slope_dofs(k, model.dim)
         s = q[idx]
-        g = s @ s
+        yield k, idx, s, s @ s
+
+
+def torque_force(model, q: np.ndarray, torques: np.ndarray) -> np.ndarray:
+    """Generalized force of nodal torques at ``q`` [N m on slope DOFs]."""
+    out = np.zeros(q.size, dtype=q.dtype)
+    for k, idx, s, g in _loaded_slopes(model, q, torques):
         if model.dim == 2:
             out[idx] = torques[k] * np.array([-s[1], s[0]]) / g
         else:
@@ -74,11 +79,7 @@ def torque_force(model, q: np.ndarray, torques: np.ndarray) -> np.ndarray:
 def torque_stiffness(model, q: np.ndarray, torques: np.ndarray):
     """Derivative ``dQ_T/dq`` as (indices, blocks) on the slope DOFs."""
     blocks = []
-    nodes = np.flatnonzero(torques if torques.ndim == 1 else np.any(torques, axis=1))
-    for k in nodes:
-        idx = slope_dofs(k, model.dim)
-        s = q[idx]
-        g = s @ s
+    for k, idx, s, g in _loaded_slopes(model, q, torques):
         if model.dim == 2:
             x, y = s
             b = torques[k] / g**2 * np.array([[2 * x * y, y * y - x * x],
