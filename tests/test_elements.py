@@ -156,3 +156,16 @@ def test_time_loop_kernel_equals_mass_matrix_plus_internal_force(element, strain
     reference = model.mass_matrix @ acc + assembly.internal_force(model, q)
     # same sums in another order: round-off only (5-point Gauss is exact for S^T S)
     np.testing.assert_allclose(fused, reference, rtol=0, atol=1e-13 * np.max(np.abs(reference)))
+
+
+@pytest.mark.parametrize("direction", [(1.0, 1.0, 0.0), (1.0, 0.0, 1.0), (0.3, -0.5, 0.8)])
+def test_straight_3d_beams_off_the_axes_are_stress_free_and_finite(direction):
+    """Regression: round-off in |k0|^2 of a straight reference once gave NaN."""
+    model = am.straight_beam("beam3d", length=1.3, n_elements=7, youngs_modulus=1e9,
+                             density=1e3, area=1e-4, second_moment=1e-9,
+                             direction=direction)
+    assert np.all(model.k0 == 0.0)
+    q = model.q0 + 1e-3 * np.random.default_rng(6).standard_normal(model.n_dof)
+    e, f, k = assembly.element_kernels(model, q, 2)
+    assert np.all(np.isfinite(e)) and np.all(np.isfinite(f)) and np.all(np.isfinite(k))
+    assert assembly.strain_energy(model, model.q0) == 0.0

@@ -1,0 +1,195 @@
+"""Build the ANCF beam as an FMI 2.0 co-simulation FMU with pythonfmu.
+
+Usage::
+
+    python build_fmu.py [--element beam2d|beam3d] [--elements N] [--output DIR]
+
+prints the path of the FMU (``DIR/AncfBeam2D.fmu`` or ``DIR/AncfBeam3D.fmu``).  The same as
+a function: :func:`build`.
+
+What the build does on top of ``pythonfmu build``:
+
+* the slave script ``fmu_src/slave.py`` becomes the module ``ancf_beam_<digest>`` and the
+  runtime ``fmu_src/runtime`` plus the ``ancf_model`` library (as its subpackage) the
+  package ``_ancf_fmu_<digest>``, where ``<digest>`` hashes all bundled sources and the
+  build options: pythonfmu runs every FMU of a process in one interpreter and reuses a
+  module by name, so two different FMUs must not share names;
+* ``resources/ancf_fmu.json`` carries the variable table (``fmu_src/variables.py``),
+  ``resources/requirements.txt`` the Python requirements, ``documentation/index.html``
+  the documentation;
+* modelDescription.xml is completed with lxml (``fmu_src/model_description.py``).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import re
+import shutil
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import pythonfmu
+from pythonfmu.builder import FmuBuilder
+
+from fmu_src import documentation, model_description, pythonfmu_binary
+from fmu_src.variables import ELEMENTS, variables as variable_table
+
+HERE = Path(__file__).resolve().parent
+LIBRARY = HERE / "ancf_model"
+RUNTIME = HERE / "fmu_src" / "runtime"
+SLAVE = HERE / "fmu_src" / "slave.py"
+LINUX_BINARY = (Path(pythonfmu.__file__).parent / "resources" / "binaries" / "linux64"
+                / "libpythonfmu-export.so")
+REQUIREMENTS = HERE / "fmu_src" / "requirements.txt"
+CONFIG_NAME = "ancf_fmu.json"
+EXPERIMENT = {"startTime": 0.0, "stopTime": 1.0, "stepSize": 1e-3}
+_ABSOLUTE_FROM = re.compile(r"^(\s*)from\s+ancf_model(?=[\s.])", re.MULTILINE)
+_ABSOLUTE_IMPORT = re.compile(r"^\s*import\s+ancf_model\b", re.MULTILINE)
+
+
+def _sources(root: Path) -> list:
+    """Files of a package to bundle (sources and any data; no byte code)."""
+    return sorted(p for p in root.rglob("*") if p.is_file() and p.suffix != ".pyc"
+                  and "__pycache__" not in p.parts)
+
+
+def _digest(element: str, n_elements: int) -> str:
+    """Hash of everything that ends up as code in the FMU, plus the build options."""
+    sha = hashlib.sha256(f"{element}:{n_elements}:{pythonfmu.__version__}".encode()
+                         + LINUX_BINARY.read_bytes())
+    files = [("slave", SLAVE)] + [(f"runtime/{p.relative_to(RUNTIME)}", p)
+                                  for p in _sources(RUNTIME)]
+    files += [(f"ancf_model/{p.relative_to(LIBRARY)}", p) for p in _sources(LIBRARY)]
+    for label, path in files:
+        sha.update(label.encode() + b"\0" + path.read_bytes() + b"\0")
+    return sha.hexdigest()[:12]
+
+
+def _copy_package(source: Path, target: Path, package: str) -> None:
+    """Copy a package; absolute ``from ancf_model`` imports are re-rooted in the copy."""
+    for path in _sources(source):
+        dest = target / path.relative_to(source)
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        if path.suffix != ".py":
+            shutil.copyfile(path, dest)
+            continue
+        text = path.read_text(encoding="utf-8")
+        if _ABSOLUTE_IMPORT.search(text):
+            raise RuntimeError(f"{path}: 'import ancf_model' cannot be bundled; use "
+                               "relative imports inside the package")
+        dest.write_text(_ABSOLUTE_FROM.sub(rf"\1from {package}.ancf_model", text),
+                        encoding="utf-8")
+
+
+def _stage(stage: Path, element: str, n_elements: int) -> dict:
+    """Write the slave script, project files and documentation into ``stage``."""
+    dim, identifier = ELEMENTS[element]
+    digest = _digest(element, n_elements)
+    module, package = f"ancf_beam_{digest}", f"_ancf_fmu_{digest}"
+    table = variable_table(element, n_elements)
+    description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, nodal forces in, "
+                   "positions out (generalized-alpha time stepping)")
+    config = {"format": "ancf-fmu-config", "version": 1, "model_identifier": identifier,
+              "element": element, "dim": dim, "n_elements": n_elements,
+              "package": package, "slave_module": module, "description": description,
+              "pystate_fix": pythonfmu_binary.pystate_fix(LINUX_BINARY),
+              "variables": [v.to_json() for v in table]}
+    for sub in ("script", "project", "doc", "out"):
+        (stage / sub).mkdir()
+    script = stage / "script" / f"{module}.py"
+    shutil.copyfile(SLAVE, script)
+    project = stage / "project"
+    _copy_package(RUNTIME, project / package, package)
+    _copy_package(LIBRARY, project / package / "ancf_model", package)
+    (project / CONFIG_NAME).write_text(json.dumps(config, indent=1), encoding="utf-8")
+    shutil.copyfile(REQUIREMENTS, project / "requirements.txt")
+    (stage / "doc" / "index.html").write_text(
+        documentation.render(identifier, element, n_elements, table), encoding="utf-8")
+    return {"script": script, "module": module, "package": package, "table": table,
+            "identifier": identifier,
+            "description": description,
+            "project": [project / package, project / CONFIG_NAME,
+                        project / "requirements.txt"]}
+
+
+def _run_pythonfmu(staged: dict, stage: Path) -> Path:
+    """``FmuBuilder.build_FMU`` without leaving its imports behind in this process."""
+    script_dir = str(staged["script"].parent)
+    path_before, modules_before = list(sys.path), set(sys.modules)
+    try:
+        return Path(FmuBuilder.build_FMU(
+            staged["script"], dest=stage / "out", project_files=staged["project"],
+            documentation_folder=stage / "doc",
+            canHandleVariableCommunicationStepSize=True, canGetAndSetFMUstate=True,
+            canSerializeFMUstate=True))
+    finally:
+        sys.path[:] = [p for p in sys.path if p != script_dir or p in path_before]
+        for name in set(sys.modules) - modules_before:
+            if name.split(".")[0] in (staged["module"], staged["package"]):
+                del sys.modules[name]
+
+
+def _rewrite(built: Path, target: Path, xml: bytes) -> None:
+    """Copy the FMU with a new modelDescription.xml (compressed)."""
+    tmp = target.with_name(target.name + ".part")
+    with zipfile.ZipFile(built) as src, \
+            zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as dst:
+        for info in src.infolist():
+            if info.filename != "modelDescription.xml":
+                dst.writestr(info.filename, src.read(info))
+        dst.writestr("modelDescription.xml", xml)
+    tmp.replace(target)
+
+
+def build(element: str = "beam2d", n_elements: int = 8, output="dist") -> Path:
+    """Build the FMU.
+
+    Parameters
+    ----------
+    element : str
+        ``"beam2d"`` (model identifier ``AncfBeam2D``) or ``"beam3d"`` (``AncfBeam3D``).
+    n_elements : int
+        Number of beam elements (>= 1).
+    output : str or Path
+        Output directory (created if needed); an FMU of the same model identifier
+        already there is replaced.
+
+    Returns
+    -------
+    Path
+        ``output/<model identifier>.fmu``.
+    """
+    if element not in ELEMENTS:
+        raise ValueError(f"element must be one of {sorted(ELEMENTS)}, got {element!r}")
+    if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
+        raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
+    output = Path(output)
+    output.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="ancf_fmu_build_") as tmp:
+        stage = Path(tmp)
+        staged = _stage(stage, element, n_elements)
+        built = _run_pythonfmu(staged, stage)
+        with zipfile.ZipFile(built) as fmu:
+            xml = fmu.read("modelDescription.xml")
+        xml = model_description.finalize(xml, staged["table"], staged["description"],
+                                         EXPERIMENT)
+        target = output / f"{staged['identifier']}.fmu"
+        _rewrite(built, target, xml)
+    return target
+
+
+def main(argv=None) -> None:
+    """Command line entry point: build and print the FMU's path."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--element", choices=sorted(ELEMENTS), default="beam2d")
+    parser.add_argument("--elements", type=int, default=8, help="number of elements")
+    parser.add_argument("--output", default="dist", help="output directory")
+    args = parser.parse_args(argv)
+    print(build(args.element, args.elements, args.output))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+"""``documentation/index.html`` of the FMU (build time)."""
+from __future__ import annotations
+
+from html import escape
+
+from .variables import POSITIVE, Variable
+
+_STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}"
+          "table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px}"
+          "code{background:#eee}")
+
+_BODY = """
+<h2>Model</h2>
+<p>A straight, initially stress-free beam of {n} {kind} ANCF elements (absolute nodal
+coordinate formulation, Dmitrochenko 2008, doi:10.1016/j.cam.2006.04.063): each node carries
+its position <i>r</i> and slope <i>r'</i> = &part;<i>r</i>/&part;<i>x</i>, cubic Hermite
+interpolation, elastic-line strain measures (axial strain &epsilon; = |<i>r'</i>| &minus; 1,
+curvature &kappa;), strain energy U = &frac12;&int;(EA&epsilon;&sup2; +
+EI&kappa;&sup2;)dx.</p>
+<p>Equations of motion: <b>M</b> q&#776; + Q<sub>int</sub>(q, q&#775;) =
+Q<sub>gravity</sub> + Q<sub>ext</sub>(u), with a constant mass matrix <b>M</b>, internal
+forces from U plus stiffness-proportional strain-rate damping (time constant
+<code>damping</code> &mu;: the stress resultants gain &mu; times their rates), and the nodal
+input forces u.
+Supports: <code>support</code> = 0 free, 1 pinned (root position fixed), 2 clamped (root
+position and slope fixed).</p>
+<p>Time integration: generalized-&alpha; (Chung &amp; Hulbert 1993) with spectral radius
+<code>rho_inf</code> (1: no numerical dissipation) and modified Newton iterations with a
+factored iteration matrix; a step whose Newton iteration fails is halved repeatedly before
+the step is given up. <code>doStep(t, &Delta;t)</code> integrates exactly to t + &Delta;t in
+equal internal steps of at most <code>max_internal_step</code> (the library's
+<code>GeneralizedAlpha.step_to</code>).</p>
+
+<h2>Behaviour</h2>
+<ul>
+<li>Inputs are held constant over a communication step; outputs do not depend directly on
+inputs (they change only in <code>doStep</code>).</li>
+<li><code>doStep</code> returns fmi2Discard, with a log message, and leaves the state
+unchanged if &Delta;t &le; 0, if t is not the current time (within round-off), if an input
+is NaN or infinite, or if Newton fails even after internal step cutting. The master may
+retry with a smaller &Delta;t or go back with <code>fmi2SetFMUstate</code>.</li>
+<li>Invalid parameters are refused at <code>fmi2ExitInitializationMode</code>; a malformed
+or foreign state at <code>fmi2SetFMUstate</code>. pythonfmu reports every Python exception
+as <b>fmi2Fatal</b> (it cannot return fmi2Error): read the log message, then free the
+instance. Log messages reach the host only with debug logging on
+(<code>loggingOn</code> = fmi2True).</li>
+<li><code>fmi2GetFMUstate</code>/<code>fmi2SetFMUstate</code> and serialization cover the
+complete state (time, coordinates, velocities, accelerations, solver history, parameters,
+inputs); the serialized form is UTF-8 JSON, restoring it is bit-identical.</li>
+</ul>
+
+<h2>Runtime requirements</h2>
+<p>A CPython 3 interpreter with numpy and scipy (<code>resources/requirements.txt</code>).
+In a Python host (e.g. FMPy) the FMU uses the host's interpreter; a non-Python host must
+load libpython itself and set <code>PYTHONHOME</code>/<code>PYTHONPATH</code> so that numpy
+and scipy are importable. The library is bundled in <code>resources/</code>.</p>
+
+<h2>Variables</h2>
+"""
+
+
+def _range(var: Variable) -> str:
+    if var.min is None and var.max is None:
+        return ""
+    low = "&gt; 0" if var.min == POSITIVE else "" if var.min is None else f"&ge; {var.min:g}"
+    high = "" if var.max is None else f"&le; {var.max:g}"
+    return ", ".join(t for t in (low, high) if t)
+
+
+def _rows(variables: list) -> str:
+    rows = []
+    for var in variables:
+        start = "" if var.start is None else f"{var.start!r}"
+        rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in (
+            f"<code>{escape(var.name)}</code>", var.causality, var.type,
+            escape(var.unit or ""), start, _range(var), escape(var.description))) + "</tr>")
+    head = "".join(f"<th>{h}</th>" for h in ("name", "causality", "type", "unit",
+                                            "start (default)", "range", "description"))
+    return f"<table><tr>{head}</tr>\n" + "\n".join(rows) + "\n</table>"
+
+
+def render(model_identifier: str, element: str, n_elements: int,
+           variables: list) -> str:
+    """The documentation page.
+
+    Parameters
+    ----------
+    model_identifier : str
+        E.g. ``"AncfBeam2D"``.
+    element : str
+        ``"beam2d"`` or ``"beam3d"``.
+    n_elements : int
+        Number of elements.
+    variables : list of Variable
+        The variable table.
+    """
+    kind = "planar (2D)" if element == "beam2d" else "spatial (3D cable)"
+    body = _BODY.format(n=n_elements, kind=kind)
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>"
+            f"{model_identifier}</title><style>{_STYLE}</style></head><body>\n"
+            f"<h1>{model_identifier}: flexible ANCF beam, {n_elements} elements</h1>\n"
+            f"<p>FMI 2.0 co-simulation FMU built with PythonFMU by "
+            f"<code>build_fmu.py</code>. Node indices are 1-based: <code>node[1]</code> is "
+            f"the root, <code>node[{n_elements + 1}]</code> the tip. SI units.</p>"
+            f"{body}{_rows(variables)}\n</body></html>\n")

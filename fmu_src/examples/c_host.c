@@ -1,0 +1,77 @@
+/* Minimal non-Python FMI 2.0 co-simulation host for the ANCF beam FMU.
+ *
+ * Build:  cc -I<fmi2 headers> -o c_host c_host.c -ldl
+ * Run:    LD_PRELOAD=<libpython3.X.so.1.0> PYTHONHOME=<base prefix> \
+ *         PYTHONPATH=<site-packages with numpy, scipy> \
+ *         ./c_host <extracted FMU dir> <modelIdentifier> <steps> <step size [s]> <vr>
+ *
+ * Steps the FMU with default parameters and prints "status <s> t <t> value <y>" for the
+ * Real with value reference <vr> (and <vr>+1).  The FMU's binary does not link libpython
+ * itself, hence LD_PRELOAD (or link the host with -lpython3.X).
+ *
+ * A normal exit is fine: the FMU works around pythonfmu 0.7's use after free at library
+ * unload (fmu_src/runtime/pythonfmu_fix.py), which otherwise aborts such a host at exit
+ * ("free(): corrupted unsorted chunks" in scipy's libgfortran clean-up).
+ */
+#include <dlfcn.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "fmi2Functions.h"
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
+                   fmi2String category, fmi2String message, ...)
+{
+    (void)env;
+    (void)category;
+    printf("log %s [%d] %s\n", name, status, message);
+}
+
+int main(int argc, char **argv)
+{
+    char lib[4096], res[4096];
+    if (argc != 6) {
+        fprintf(stderr, "usage: %s dir modelIdentifier steps dt vr\n", argv[0]);
+        return 2;
+    }
+    snprintf(lib, sizeof lib, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
+    snprintf(res, sizeof res, "file://%s/resources", argv[1]);
+    void *h = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+        printf("dlopen failed: %s\n", dlerror());
+        return 3;
+    }
+#define SYM(n) n##TYPE *n = (n##TYPE *)dlsym(h, #n)
+    SYM(fmi2Instantiate);
+    SYM(fmi2SetupExperiment);
+    SYM(fmi2EnterInitializationMode);
+    SYM(fmi2ExitInitializationMode);
+    SYM(fmi2DoStep);
+    SYM(fmi2GetReal);
+    SYM(fmi2Terminate);
+    SYM(fmi2FreeInstance);
+    fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
+    fmi2Component c = fmi2Instantiate("c_host", fmi2CoSimulation, "", res, &cb,
+                                      fmi2False, fmi2True);
+    if (!c) {
+        printf("fmi2Instantiate failed\n");
+        return 4;
+    }
+    int status = fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2False, 0.0);
+    status |= fmi2EnterInitializationMode(c);
+    status |= fmi2ExitInitializationMode(c);
+    int steps = atoi(argv[3]);
+    double dt = atof(argv[4]), t = 0.0;
+    for (int k = 0; k < steps && status == fmi2OK; k++) {
+        status = fmi2DoStep(c, t, dt, fmi2True);
+        t = (k + 1) * dt;
+    }
+    fmi2ValueReference vr[2] = {(fmi2ValueReference)atoi(argv[5]),
+                                (fmi2ValueReference)atoi(argv[5]) + 1};
+    double y[2] = {0.0, 0.0};
+    status |= fmi2GetReal(c, vr, 2, y);
+    printf("status %d t %.17g value %.17g %.17g\n", status, t, y[0], y[1]);
+    fmi2Terminate(c);
+    fmi2FreeInstance(c);
+    return status;
+}

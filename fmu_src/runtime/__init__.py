@@ -1,0 +1,9 @@
+"""Runtime of the ANCF beam FMU.
+
+``build_fmu.py`` copies this package into the FMU's resources under a build-unique name
+(``_ancf_fmu_<digest>``) together with the ``ancf_model`` library as its subpackage, so
+that two different FMUs in one Python process never share (or shadow) each other's code.
+
+Modules: :mod:`.layout` (flat input/output vectors), :mod:`.beam` (FMI parameters ->
+library calls), :mod:`.codec` (FMU state snapshots and their JSON byte form).
+"""

@@ -1,0 +1,193 @@
+"""FMU state snapshots and their byte form (plain JSON, never pickle).
+
+A :class:`Snapshot` is what ``fmi2GetFMUstate`` hands out: deep copies of everything the
+next ``doStep`` depends on (parameters, inputs, integrator state incl. solver history).
+``fmi2SerializeFMUstate`` turns it into UTF-8 JSON::
+
+    {"format": "ancf-fmu-state", "version": 1,
+     "model": {"model_identifier": ..., "element": ..., "n_elements": ...},
+     "slave": {...}, "integrator": {...} | null}
+
+Arrays are stored as ``{"__ndarray__": dtype, "shape": [...], "data": [...]}``; floats are
+written with ``repr`` precision, so a round trip is bit exact.  :func:`decode` only parses
+JSON and checks types and shapes - nothing in the bytes is executed or imported - and
+raises :class:`StateError` with the reason for anything it does not recognise.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+
+FORMAT = "ancf-fmu-state"
+VERSION = 1
+#: largest accepted serialized state [bytes]; real states are a few kB
+MAX_BYTES = 64 * 2**20
+_MAX_DEPTH = 6
+_DTYPES = {"float64": np.float64, "int64": np.int64, "bool": np.bool_}
+_ARRAY_KEYS = {"__ndarray__", "shape", "data"}
+_TOP_KEYS = {"format", "version", "model", "slave", "integrator"}
+_SLAVE_KEYS = {"initialized", "parameters", "inputs", "applied", "start_time"}
+
+
+class StateError(ValueError):
+    """A serialized or in-memory FMU state that cannot be applied."""
+
+
+@dataclass
+class Snapshot:
+    """Complete FMU state (plain data; arrays are private copies).
+
+    Attributes
+    ----------
+    model : dict
+        Identity of the FMU that made it: ``model_identifier``, ``element``, ``n_elements``.
+    slave : dict
+        ``initialized`` (bool), ``parameters`` (name -> value), ``inputs`` (list of float,
+        [N]), ``applied`` (forces the integrator holds, list or None), ``start_time`` [s].
+    integrator : dict or None
+        ``ancf_model.GeneralizedAlpha.get_state()`` or None before initialisation.
+    """
+
+    model: dict
+    slave: dict
+    integrator: Optional[dict]
+
+    def copy(self) -> "Snapshot":
+        """Deep copy (arrays copied)."""
+        return Snapshot(dict(self.model), _copy(self.slave), _copy(self.integrator))
+
+    def to_bytes(self) -> bytes:
+        """Serialize to UTF-8 JSON (see the module docstring)."""
+        doc = {"format": FORMAT, "version": VERSION, "model": self.model,
+               "slave": _encode(self.slave), "integrator": _encode(self.integrator)}
+        return json.dumps(doc, separators=(",", ":")).encode("utf-8")
+
+
+def _copy(value):
+    if isinstance(value, np.ndarray):
+        return value.copy()
+    if isinstance(value, dict):
+        return {k: _copy(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_copy(v) for v in value]
+    return value
+
+
+def _encode(value: Any) -> Any:
+    """Plain-data value -> JSON-compatible value."""
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, (int, np.integer)) and not isinstance(value, np.bool_):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.ndarray):
+        name = str(value.dtype)
+        if name not in _DTYPES:
+            raise StateError(f"cannot serialize an array of dtype {name}")
+        return {"__ndarray__": name, "shape": list(value.shape),
+                "data": value.ravel().tolist()}
+    if isinstance(value, dict):
+        return {str(k): _encode(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_encode(v) for v in value]
+    raise StateError(f"cannot serialize a value of type {type(value).__name__}")
+
+
+def _decode_array(doc: dict, where: str) -> np.ndarray:
+    dtype = _DTYPES.get(doc["__ndarray__"]) if isinstance(doc["__ndarray__"], str) else None
+    shape, data = doc["shape"], doc["data"]
+    if dtype is None:
+        raise StateError(f"{where}: unsupported array dtype {doc['__ndarray__']!r}")
+    if (not isinstance(shape, list) or not all(type(n) is int and n >= 0 for n in shape)
+            or not isinstance(data, list) or math.prod(shape) != len(data)):
+        raise StateError(f"{where}: array shape {shape!r} does not match its data")
+    scalar = (bool,) if dtype is np.bool_ else (int,) if dtype is np.int64 else (int, float)
+    if not all(type(x) in scalar for x in data):
+        raise StateError(f"{where}: array data must be {doc['__ndarray__']} numbers")
+    return np.array(data, dtype=dtype).reshape(shape)
+
+
+def _decode(value: Any, where: str, depth: int = 0) -> Any:
+    """JSON value -> plain-data value; refuses anything unexpected."""
+    if depth > _MAX_DEPTH:
+        raise StateError(f"{where}: nested too deeply")
+    if value is None or type(value) in (bool, int, float, str):
+        return value
+    if isinstance(value, list):
+        return [_decode(v, f"{where}[{i}]", depth + 1) for i, v in enumerate(value)]
+    if isinstance(value, dict):
+        if "__ndarray__" in value:
+            if set(value) != _ARRAY_KEYS:
+                raise StateError(f"{where}: malformed array record")
+            return _decode_array(value, where)
+        return {k: _decode(v, f"{where}.{k}", depth + 1) for k, v in value.items()}
+    raise StateError(f"{where}: unexpected value of type {type(value).__name__}")
+
+
+def _check_slave(slave: Any) -> dict:
+    if not isinstance(slave, dict) or set(slave) != _SLAVE_KEYS:
+        raise StateError(f"'slave' must be an object with the keys {sorted(_SLAVE_KEYS)}")
+    if type(slave["initialized"]) is not bool:
+        raise StateError("'slave.initialized' must be true or false")
+    if not isinstance(slave["parameters"], dict) or not all(
+            type(v) in (int, float) for v in slave["parameters"].values()):
+        raise StateError("'slave.parameters' must map names to numbers")
+    for key in ("inputs", "applied"):
+        vec = slave[key]
+        if key == "applied" and vec is None:
+            continue
+        if not isinstance(vec, list) or not all(type(x) in (int, float) for x in vec):
+            raise StateError(f"'slave.{key}' must be a list of numbers")
+    if type(slave["start_time"]) not in (int, float):
+        raise StateError("'slave.start_time' must be a number")
+    return slave
+
+
+def decode(data: bytes) -> Snapshot:
+    """Parse serialized state bytes.
+
+    Parameters
+    ----------
+    data : bytes
+        Output of :meth:`Snapshot.to_bytes`.
+
+    Returns
+    -------
+    Snapshot
+
+    Raises
+    ------
+    StateError
+        If the bytes are not a state of this format and version (the message says why).
+    """
+    if len(data) > MAX_BYTES:
+        raise StateError(f"serialized state of {len(data)} bytes exceeds {MAX_BYTES} bytes")
+    try:
+        doc = json.loads(bytes(data).decode("utf-8"))
+    except (ValueError, RecursionError) as exc:  # incl. UnicodeDecodeError, JSONDecodeError
+        raise StateError(f"not an ancf-fmu state (not UTF-8 JSON: {exc})") from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+        raise StateError(f"not an ancf-fmu state (no \"format\": \"{FORMAT}\" header)")
+    if doc.get("version") != VERSION:
+        raise StateError(f"state format version {doc.get('version')!r} is not supported "
+                         f"(expected {VERSION})")
+    if set(doc) != _TOP_KEYS:
+        raise StateError(f"state must have exactly the keys {sorted(_TOP_KEYS)}")
+    model = doc["model"]
+    if not isinstance(model, dict) or not all(
+            type(v) in (int, str) for v in model.values()):
+        raise StateError("'model' must be an object of names and integers")
+    slave = _check_slave(_decode(doc["slave"], "slave"))
+    integrator = doc["integrator"]
+    if integrator is not None:
+        if not isinstance(integrator, dict):
+            raise StateError("'integrator' must be an object or null")
+        integrator = _decode(integrator, "integrator")
+    return Snapshot(model, slave, integrator)

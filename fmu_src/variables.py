@@ -1,0 +1,186 @@
+"""The FMI variable table of the ANCF beam FMU (build time).
+
+One list of :class:`Variable` records drives everything that names a variable: the slave
+registers them in this order (so the value reference is the list index), the
+modelDescription post-processor adds units, ranges and the model structure, the
+documentation prints the table, and the runtime checks parameters against ``min``/``max``.
+The list travels into the FMU as plain JSON (``Variable.to_json``).
+
+Names follow the FMI structured convention with 1-based node indices, as in Modelica:
+``node[1]`` is the root, ``node[n+1]`` the tip.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Optional
+
+from fmu_src.runtime import layout
+
+#: element name -> (spatial dimension, model identifier)
+ELEMENTS = {"beam2d": (2, "AncfBeam2D"), "beam3d": (3, "AncfBeam3D")}
+
+#: smallest positive double: ``value >= POSITIVE`` is exactly ``value > 0`` for doubles
+POSITIVE = 5e-324
+
+#: SI units used by the variables -> exponents of the SI base units (kg, m, s, rad)
+UNITS = {
+    "m": {"m": 1},
+    "m2": {"m": 2},
+    "m4": {"m": 4},
+    "Pa": {"kg": 1, "m": -1, "s": -2},
+    "kg/m3": {"kg": 1, "m": -3},
+    "s": {"s": 1},
+    "m/s": {"m": 1, "s": -1},
+    "m/s2": {"m": 1, "s": -2},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "rad": {"rad": 1},
+    "1": {},
+}
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMI scalar variable.
+
+    Attributes
+    ----------
+    name : str
+        FMI name (structured convention).
+    type : str
+        ``"Real"`` or ``"Integer"``.
+    causality, variability : str
+        FMI 2.0 causality and variability.
+    description : str
+        Text for modelDescription.xml and the documentation.
+    unit : str or None
+        SI unit (a key of :data:`UNITS`), Reals only.
+    start : float or int or None
+        Start value (parameters, inputs, constants).
+    min, max : float or int or None
+        Inclusive range; the runtime refuses parameters outside it.
+    binding : dict
+        How the slave maps the variable: ``{"kind": "parameter"}``, ``{"kind": "constant"}``,
+        ``{"kind": "input", "index": k}`` (into ``u``) or ``{"kind": "output", "index": j}``
+        (into ``y``), see :mod:`fmu_src.runtime.layout`.
+    """
+
+    name: str
+    type: str
+    causality: str
+    variability: str
+    description: str
+    unit: Optional[str] = None
+    start: Optional[float] = None
+    min: Optional[float] = None
+    max: Optional[float] = None
+    binding: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        """Plain-data form stored in the FMU's configuration file."""
+        return asdict(self)
+
+
+def _parameter(name, unit, start, description, vmin=None, vmax=None, kind="Real"):
+    return Variable(name, kind, "parameter", "fixed", description, unit if kind == "Real"
+                    else None, start, vmin, vmax, {"kind": "parameter"})
+
+
+def _parameters(dim: int) -> list[Variable]:
+    axes = layout.AXES[:dim]
+    gravity = {"x": 0.0, "y": -9.81, "z": 0.0}
+    items = [
+        _parameter("length", "m", 1.2, "Undeformed length L of the straight beam (> 0)",
+                   POSITIVE),
+        _parameter("area", "m2", 0.0018, "Cross-section area A (> 0)", POSITIVE),
+        _parameter("second_moment", "m4", 1.215e-8,
+                   "Second moment of area I of the cross-section (> 0)", POSITIVE),
+        _parameter("youngs_modulus", "Pa", 0.7e6, "Young's modulus E (> 0)", POSITIVE),
+        _parameter("density", "kg/m3", 5540.0, "Mass density rho (> 0)", POSITIVE),
+        _parameter("damping", "s", 0.0,
+                   "Stiffness-proportional material damping: stresses gain damping times "
+                   "the strain rate (>= 0)", 0.0),
+    ]
+    items += [_parameter(f"gravity_{a}", "m/s2", gravity[a], f"Gravity, {a} component")
+              for a in axes]
+    items += [_parameter(f"root_{a}", "m", 0.0, f"Root node position, {a} component")
+              for a in axes]
+    if dim == 2:
+        items.append(_parameter("angle", "rad", 0.0,
+                                "Initial direction of the straight beam, counter-clockwise "
+                                "from the x axis"))
+    else:
+        items += [_parameter(f"direction_{a}", "1", 1.0 if a == "x" else 0.0,
+                             f"Initial direction of the straight beam, {a} component "
+                             "(normalised; not all zero)") for a in axes]
+    items += [
+        _parameter("support", None, 1, "Root support: 0 free, 1 pinned (position fixed), "
+                   "2 clamped (position and slope fixed)", 0, 2, kind="Integer"),
+        _parameter("max_internal_step", "s", 1e-4,
+                   "Largest internal generalized-alpha step; every communication step is "
+                   "split into equal internal steps no longer than this (> 0)", POSITIVE),
+        _parameter("rho_inf", "1", 1.0, "Spectral radius at infinite frequency of the "
+                   "generalized-alpha method (1: no numerical damping)", 0.0, 1.0),
+    ]
+    return items
+
+
+def _inputs(dim: int, n_nodes: int) -> list[Variable]:
+    items = []
+    for i in range(n_nodes):
+        where = "root" if i == 0 else "tip" if i == n_nodes - 1 else "node"
+        for c, a in enumerate(layout.AXES[:dim]):
+            items.append(Variable(
+                f"node[{i + 1}].F_{a}", "Real", "input", "continuous",
+                f"Force on node {i + 1} ({where}), {a} component; held constant over a "
+                "communication step", "N", 0.0,
+                binding={"kind": "input", "index": layout.force(dim, i, c)}))
+    return items
+
+
+def _output(name, unit, index, description):
+    return Variable(name, "Real", "output", "continuous", description, unit,
+                    binding={"kind": "output", "index": index})
+
+
+def _outputs(dim: int, n_nodes: int) -> list[Variable]:
+    axes = layout.AXES[:dim]
+    tip = n_nodes - 1
+    items = [_output(f"tip.{a}", "m", layout.position(dim, tip, c),
+                     f"Tip position, {a} component") for c, a in enumerate(axes)]
+    items += [_output(f"tip.v_{a}", "m/s", layout.tip_velocity(dim, n_nodes) + c,
+                      f"Tip velocity, {a} component") for c, a in enumerate(axes)]
+    items += [_output(f"node[{i + 1}].{a}", "m", layout.position(dim, i, c),
+                      f"Position of node {i + 1}, {a} component")
+              for i in range(n_nodes) for c, a in enumerate(axes)]
+    items += [_output(f"root.F_{a}", "N", layout.root_force(dim, n_nodes) + c,
+                      f"Support reaction: force exerted on the beam by the root support, "
+                      f"{a} component (0 when free)") for c, a in enumerate(axes)]
+    texts = {"kinetic": "Kinetic energy", "strain": "Strain energy",
+             "potential": "Gravity potential energy"}
+    items += [_output(f"energy.{k}", "J", layout.energy(dim, n_nodes) + j, texts[k])
+              for j, k in enumerate(layout.ENERGIES)]
+    return items
+
+
+def variables(element: str, n_elements: int) -> list[Variable]:
+    """All variables of the FMU in value-reference order.
+
+    Parameters
+    ----------
+    element : str
+        ``"beam2d"`` or ``"beam3d"``.
+    n_elements : int
+        Number of beam elements (>= 1).
+
+    Returns
+    -------
+    list of Variable
+        Parameters, the constant ``n_elements``, inputs, outputs.
+    """
+    dim = ELEMENTS[element][0]
+    n_nodes = n_elements + 1
+    constant = Variable("n_elements", "Integer", "local", "constant",
+                        "Number of beam elements (structural, fixed when the FMU is built)",
+                        start=n_elements, binding={"kind": "constant"})
+    return (_parameters(dim) + [constant] + _inputs(dim, n_nodes)
+            + _outputs(dim, n_nodes))

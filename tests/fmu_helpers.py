@@ -1,0 +1,204 @@
+"""Shared helpers of the FMU tests (``tests/test_fmu*.py``).
+
+Two halves:
+
+* in the test process: session-wide FMU builds (:func:`built_fmu` and the fixtures below,
+  cached in this module so every test module shares one build per configuration) and
+  :func:`run_isolated`, which runs a script in a fresh interpreter outside the repository;
+* inside those scripts (this file is importable there, it needs only fmpy): :class:`Fmu`,
+  a small fmpy-based master that records the FMU's log messages and statuses, and
+  :func:`block_repository_imports`, which makes ``ancf_model`` un-importable except from
+  the FMU's resources.
+
+Fixtures are imported explicitly by the test modules (not from ``conftest.py``).
+"""
+from __future__ import annotations
+
+import importlib.abc
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import textwrap
+from pathlib import Path
+
+TESTS = Path(__file__).resolve().parent
+REPO = TESTS.parent
+#: marker of the result line a subprocess prints
+RESULT = "@@FMU-TEST-RESULT@@"
+_BUILT: dict = {}
+
+if "pytest" in sys.modules:  # the test process: fixtures, repository importable
+    import pytest
+
+    if str(REPO) not in sys.path:
+        sys.path.insert(0, str(REPO))
+else:  # a subprocess of run_isolated: only the master below is needed
+    pytest = None
+
+
+# ------------------------------------------------------------------ test process side
+def built_fmu(tmp_path_factory, element: str = "beam2d", n_elements: int = 8) -> Path:
+    """Build (once per session) and return the FMU for this configuration."""
+    key = (element, n_elements)
+    if key not in _BUILT:
+        import build_fmu
+
+        out = tmp_path_factory.mktemp(f"fmu_{element}_{n_elements}")
+        _BUILT[key] = build_fmu.build(element, n_elements, out)
+    return _BUILT[key]
+
+
+if pytest is not None:
+    @pytest.fixture(scope="session")
+    def fmu2d(tmp_path_factory):
+        """The default FMU: beam2d, 8 elements."""
+        return built_fmu(tmp_path_factory, "beam2d", 8)
+
+    @pytest.fixture(scope="session")
+    def fmu2d_16(tmp_path_factory):
+        """beam2d, 16 elements (a second, different FMU)."""
+        return built_fmu(tmp_path_factory, "beam2d", 16)
+
+    @pytest.fixture(scope="session")
+    def fmu3d(tmp_path_factory):
+        """beam3d, 4 elements."""
+        return built_fmu(tmp_path_factory, "beam3d", 4)
+
+
+def run_isolated(body: str, timeout: float = 600.0, **values):
+    """Run ``body`` in a fresh ``python -I`` outside the repository and return its result.
+
+    The script sees ``ARGS`` (the keyword ``values``, through JSON), this module as ``H``
+    and must call ``H.emit(result)`` once with a JSON-serialisable result.  The working
+    directory is a new temporary directory, the repository is not on ``sys.path`` and
+    ``ancf_model`` cannot be imported except from an FMU's resources.
+    """
+    preamble = (f"import sys, json\nsys.path.insert(0, {str(TESTS)!r})\n"
+                "import fmu_helpers as H\nH.block_repository_imports()\n"
+                "ARGS = json.loads(sys.argv[1])\n")
+    script = preamble + textwrap.dedent(body)
+    with tempfile.TemporaryDirectory(prefix="fmu_test_run_") as cwd:
+        env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+        proc = subprocess.run([sys.executable, "-I", "-c", script, json.dumps(values)],
+                              cwd=cwd, env=env, capture_output=True, text=True,
+                              timeout=timeout)
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith(RESULT)]
+    if proc.returncode != 0 or len(lines) != 1:
+        raise AssertionError(f"isolated run failed (exit code {proc.returncode})\n"
+                             f"--- stdout\n{proc.stdout[-6000:]}\n"
+                             f"--- stderr\n{proc.stderr[-6000:]}")
+    return json.loads(lines[0][len(RESULT):])
+
+
+# -------------------------------------------------------------------- subprocess side
+def emit(result) -> None:
+    """Print the result line for :func:`run_isolated`."""
+    print(RESULT + json.dumps(result), flush=True)
+
+
+def n_nodes(fmu) -> int:
+    """Number of nodes of an FMU (the tip is ``node[n_nodes]``)."""
+    return sum(v.name.startswith("node[") and v.name.endswith(".F_x")
+               for v in fmu.md.modelVariables)
+
+
+class _RepositoryBlocker(importlib.abc.MetaPathFinder):
+    """Refuse top-level imports of the repository's packages."""
+
+    NAMES = ("ancf_model", "fmu_src", "build_fmu")
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname.split(".")[0] in self.NAMES:
+            raise ImportError(f"{fullname} must not be importable in this test process")
+        return None
+
+
+def block_repository_imports() -> None:
+    """Make the repository invisible (an editable install would otherwise leak in)."""
+    sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != REPO]
+    sys.meta_path.insert(0, _RepositoryBlocker())
+
+
+class Fmu:
+    """One FMU instance driven through fmpy's low-level FMI 2.0 API.
+
+    Parameters
+    ----------
+    path : str or Path
+        The .fmu file.
+    name : str
+        Instance name.
+    unzipdir : str, optional
+        Extracted FMU to reuse (default: extract into a new temporary directory).
+    """
+
+    def __init__(self, path, name: str = "instance", unzipdir=None):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
+
+        self.md = read_model_description(str(path))
+        self.unzipdir = str(unzipdir or extract(str(path)))
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.messages = []
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
+        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                               modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               instanceName=name)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+
+    def _log(self, env, name, status, category, message):
+        self.messages.append([int(status), (category or b"").decode(), message.decode()])
+
+    def call(self, method: str, *args) -> int:
+        """Call an FMU method; return the FMI status (0 OK, 2 discard, 4 fatal)."""
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            getattr(self.slave, method)(*args)
+        except FMICallException as exc:
+            return int(exc.status)
+        return 0
+
+    def set(self, values: dict) -> None:
+        """Set variables by name (Real or Integer)."""
+        for name, value in values.items():
+            var = self.variables[name]
+            if var.type == "Integer":
+                self.slave.setInteger([var.valueReference], [int(value)])
+            else:
+                self.slave.setReal([var.valueReference], [float(value)])
+
+    def get(self, names) -> list:
+        """Values of the named Real variables."""
+        return self.slave.getReal([self.variables[n].valueReference for n in names])
+
+    def outputs(self) -> list:
+        """All outputs in value-reference order."""
+        return self.slave.getReal([v.valueReference for v in self.md.modelVariables
+                                   if v.causality == "output"])
+
+    def initialize(self, parameters=None, inputs=None, start_time: float = 0.0) -> int:
+        """setupExperiment, set values, enter/exit initialization; status of exit."""
+        self.slave.setupExperiment(startTime=start_time)
+        self.slave.enterInitializationMode()
+        self.set(dict(parameters or {}, **(inputs or {})))
+        return self.call("exitInitializationMode")
+
+    def run(self, t0: float, dt: float, n_steps: int) -> float:
+        """``n_steps`` communication steps t = t0 + k dt; returns the end time."""
+        for k in range(n_steps):
+            self.slave.doStep(t0 + k * dt, dt)
+        return t0 + n_steps * dt
+
+    def free(self, remove: bool = True) -> None:
+        """Free the instance (and delete the extraction directory)."""
+        self.slave.freeInstance()
+        if remove:
+            shutil.rmtree(self.unzipdir, ignore_errors=True)
