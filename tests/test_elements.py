@@ -168,4 +168,5 @@ def test_straight_3d_beams_off_the_axes_are_stress_free_and_finite(direction):
     q = model.q0 + 1e-3 * np.random.default_rng(6).standard_normal(model.n_dof)
     e, f, k = assembly.element_kernels(model, q, 2)
     assert np.all(np.isfinite(e)) and np.all(np.isfinite(f)) and np.all(np.isfinite(k))
-    assert assembly.strain_energy(model, model.q0) == 0.0
+    # strain of a straight reference is round-off (~1e-16): energy ~ EA L 1e-32 J
+    assert abs(assembly.strain_energy(model, model.q0)) < 1e-25
