@@ -228,6 +228,9 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     x = tab["G"] @ assembly.element_vectors(q0, dim)
     eps0 = axial_strain(x[:, :na], strain, 0)[0]
     k0 = kern.reference_curvature(x[:, na:na + nb], x[:, na + nb:], strain)
+    # a curvature below 1e-9 / l is round-off of a straight reference: make it
+    # exactly zero, so that the 3D energy is the smooth |k|^2 / 2 there
+    k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)
     target, coef, q_fixed = dofs.reduction(q0, dim, supports)
     T = dofs.reduction_matrix(target, coef)
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])

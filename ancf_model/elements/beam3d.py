@@ -83,15 +83,11 @@ def bending_energy(a, b, k0, strain: str, order: int = 1):
 def reference_curvature(a, b, strain: str) -> np.ndarray:
     """Reference value stored by the model: curvature magnitude ``|k0|``.
 
-    ``K2 = (g beta - d**2) / g**p`` suffers cancellation for a straight
-    reference; values below round-off (relative to ``g beta / g**p``) are
-    set to exactly zero so that straight beams use the smooth energy.
+    ``K2`` suffers cancellation for a straight reference and may come out
+    slightly negative; it is clipped at zero (the model then zeroes
+    round-off curvatures, see :func:`ancf_model.model.build_model`).
     """
-    k2 = _curvature_squared(a, b, strain, 0)[0]
-    p = curvature_exponent(strain)
-    g = np.sum(a * a, axis=-1)
-    scale = np.sum(b * b, axis=-1) * g ** (1 - p)
-    return np.sqrt(np.where(k2 > 1e-12 * scale, k2, 0.0))
+    return np.sqrt(np.maximum(_curvature_squared(a, b, strain, 0)[0], 0.0))
 
 
 def _cross_matrix(v):
