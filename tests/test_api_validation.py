@@ -1,7 +1,7 @@
 """Bad arguments raise ``ValueError`` naming the argument and the offending value.
 
-Reference: the API contract /work/notes/API.md ("bad arguments -> ValueError naming the
-argument and the value") and /work/shared/STYLE.md.
+Reference: the public API of the beams-core issue ("bad arguments -> ValueError naming the
+argument and the value") and shared/STYLE.md.
 """
 import numpy as np
 import pytest
