@@ -12,6 +12,7 @@ coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
 from .loads import Loading
 from .mesh import BeamMesh
 from .model import Model, beam_from_nodes, build_model, straight_beam
+from .postprocess import state_energies
 from .solvers.dynamics import GeneralizedAlpha
 from .solvers.eigen import eigen_modes, natural_frequencies
 from .solvers.simulate import SimulationResult, simulate
@@ -20,5 +21,5 @@ from .state import State
 
 __all__ = ["BeamMesh", "GeneralizedAlpha", "Loading", "Model", "SimulationResult", "State",
            "StaticResult", "beam_from_nodes", "build_model", "eigen_modes",
-           "natural_frequencies", "simulate", "solve_static", "straight_beam"]
+           "natural_frequencies", "simulate", "solve_static", "state_energies", "straight_beam"]
 __version__ = "0.1.0"

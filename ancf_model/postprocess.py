@@ -22,6 +22,30 @@ def energies(model, loading, q: np.ndarray, v: np.ndarray) -> dict:
             "potential": potential_energy(model, loading, q)}
 
 
+def state_energies(model, q, v=None, gravity=None) -> dict:
+    """Energies of any state: kinetic, strain and gravity potential [J].
+
+    Parameters
+    ----------
+    model : Model
+    q : ndarray, shape (n_dof,)
+        Coordinates, e.g. ``StaticResult.q`` or a row of ``SimulationResult.q``.
+    v : ndarray, shape (n_dof,), optional
+        Velocities [m/s, 1/s] (default: at rest).
+    gravity : sequence of float, optional
+        Gravitational acceleration (dim,) [m/s^2] for the potential ``-Q_g . q``.
+
+    The work of external loads depends on the load history; the
+    integrators track it (``GeneralizedAlpha.work``, ``SimulationResult``).
+    """
+    from .loads import Loading
+    q = np.asarray(q, dtype=float)
+    v = np.zeros_like(q) if v is None else np.asarray(v, dtype=float)
+    if q.shape != (model.n_dof,) or v.shape != (model.n_dof,):
+        raise ValueError(f"q and v must have shape ({model.n_dof},), got {q.shape}, {v.shape}")
+    return energies(model, Loading(model, gravity=gravity), q, v)
+
+
 def supported_nodes(model) -> np.ndarray:
     """Indices of nodes whose position is prescribed."""
     return np.array([n for n, kind in model.supports if kind != "free"], dtype=int)

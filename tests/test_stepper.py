@@ -121,3 +121,19 @@ def test_bad_stepper_arguments_name_the_argument():
                      (dict(max_iter=1), "max_iter"), (dict(q0=np.zeros(3)), "q0")):
         with pytest.raises(ValueError, match=name):
             stepper(**kw)
+
+
+def test_state_energies_of_a_static_state_and_of_a_simulation_agree():
+    model = pendulum(n=4)
+    sim = am.simulate(model, t_end=0.05, dt=1e-3, gravity=(0.0, -9.81))
+    e = am.state_energies(model, sim.q[-1], sim.v[-1], gravity=(0.0, -9.81))
+    # the same formulas on the same state: equal to round-off
+    assert e["kinetic"] == pytest.approx(sim.energies["kinetic"][-1], rel=1e-12)
+    assert e["strain"] == pytest.approx(sim.energies["strain"][-1], rel=1e-12)
+    assert e["potential"] == pytest.approx(sim.energies["potential"][-1], rel=1e-12)
+    # gravity potential of the straight horizontal reference at y = 0 is zero,
+    # kinetic energy at rest zero
+    rest = am.state_energies(model, model.q0, gravity=(0.0, -9.81))
+    assert rest == {"kinetic": 0.0, "strain": 0.0, "potential": 0.0}
+    with pytest.raises(ValueError, match="q and v"):
+        am.state_energies(model, model.q0[:-1])
