@@ -137,3 +137,17 @@ def test_state_energies_of_a_static_state_and_of_a_simulation_agree():
     assert rest == {"kinetic": 0.0, "strain": 0.0, "potential": 0.0}
     with pytest.raises(ValueError, match="q and v"):
         am.state_energies(model, model.q0[:-1])
+
+
+def test_state_carries_its_integrator_settings():
+    """A state saved with rho_inf = 0.6 continues identically in a stepper built with 1.0
+    (the factorization is rebuilt with the saved coefficients)."""
+    a = stepper(rho_inf=0.6)
+    a.step_to(0.02)
+    saved = a.get_state()
+    b = stepper(rho_inf=1.0, h_max=5e-4)
+    b.set_state(saved)
+    a.step_to(0.04)
+    b.step_to(0.04)
+    assert b.rho_inf == 0.6 and b.h_max == a.h_max
+    assert same_state(a, b)

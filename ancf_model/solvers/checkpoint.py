@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from ..state import State
+
 FORMAT = "ancf_model.GeneralizedAlpha/1"
 _SCALARS = ("t", "work", "factor_h", "h_max", "rho_inf")
 _COUNTERS = ("n_steps", "n_newton", "n_factorizations", "n_rejected")
@@ -77,3 +79,30 @@ def parse_state(model, d) -> dict:
             raise ValueError(f"state field {k!r} must be a non-negative integer, got {v!r}")
         out[k] = int(v)
     return out
+
+
+def restore(integ, data) -> None:
+    """Restore ``integ`` from :func:`get_state` data; nothing changes if refused."""
+    d = parse_state(integ.model, data)
+    factor = None
+    if d["factor_q"] is not None:
+        saved = (integ._factor, integ._factor_q, integ._factor_h, integ.n_factorizations,
+                 integ.rho_inf)
+        integ.rho_inf = d["rho_inf"]  # the factor depends on it
+        try:
+            integ._factorize(d["factor_q"], d["factor_h"])
+            factor = integ._factor
+        except np.linalg.LinAlgError as err:
+            raise ValueError(f"state field factor_q gives a singular matrix ({err})") from None
+        finally:
+            (integ._factor, integ._factor_q, integ._factor_h, integ.n_factorizations,
+             integ.rho_inf) = saved
+    integ._factor, integ._factor_q, integ._factor_h = factor, d["factor_q"], d["factor_h"]
+    integ.h_max, integ.rho_inf, integ.work = d["h_max"], d["rho_inf"], d["work"]
+    integ.loading.set_forces(d["forces"])
+    integ.loading.torques = d["torques"]
+    integ.state = State(d["t"], d["q"], d["v"], d["a"])
+    integ._loads_now = (d["t"], d["forces"], d["torques"])
+    for k in _COUNTERS:
+        setattr(integ, k, d[k])
+    integ.status, integ.message = "running", None

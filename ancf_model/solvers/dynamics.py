@@ -211,59 +211,70 @@ class GeneralizedAlpha:
             self.message = f"loads at t = {t_new:.9g} s are invalid: {err}"
             return False
         f_m, m_m, applied, ext = self._step_loads(s.t, f_1, m_1, af)
-        cq, cv, tol = 1.0 / (beta * h * h), gamma / (beta * h), self.newton_tol * mdl.length
+        torques = m_m if m_m.any() else None
         pred = h * s.v + (0.5 * h * h) * s.a       # q_{n+1} - q_n, constant acceleration
-        u = np.zeros_like(pred)                     # Newton correction of q_{n+1}
-        qm0 = s.q + (1 - af) * pred
-        qm, accm = qm0, s.a
-        vm = vm0 = s.v + ((1 - af) * h) * s.a if mdl.damping > 0.0 else None
-        c_acc, c_vel = (1 - am) * cq, (1 - af) * cv
-        free, torque = mdl.free_slice, m_m.any()
-        fresh, prev = False, None
+        vm0 = s.v + ((1 - af) * h) * s.a if mdl.damping > 0.0 else None
         with np.errstate(all="ignore"):
-            for _ in range(self.max_iter):
-                try:
-                    if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
-                        self._factorize(qm, h)
-                        fresh, prev = True, None
-                    r = self._dynamic_residual(qm, vm, accm, ext, m_m if torque else None)
-                    dz = self._factor.solve(r[free] if free is not None else mdl.reduce(r))
-                except np.linalg.LinAlgError as err:
-                    self.message = f"iteration matrix is singular at t = {s.t:.9g} s ({err})"
-                    return False
-                if free is not None:
-                    u[free] += dz
-                else:
-                    u += mdl.lift(dz)
-                qm = qm0 + (1 - af) * u
-                accm = s.a + c_acc * u
-                if vm is not None:
-                    vm = vm0 + c_vel * u
-                self.n_newton += 1
-                err = abs(dz).max()
-                if not math.isfinite(err):
-                    self.message = f"Newton iterate is not finite at t = {s.t:.9g} s"
-                    return False
-                rate = err / prev if prev is not None else None
-                if err <= tol or (rate is not None and rate < 1.0
-                                  and rate / (1.0 - rate) * err <= tol):
-                    if rate is not None and rate > REFACTOR_RATE and not fresh:
-                        self._factor = None  # slow contraction: refactor next step
-                    total = pred + u
-                    work = float(applied @ total)
-                    if torque:
-                        work += float(torque_force(mdl, qm, m_m) @ total)
-                    self._accept(t_new, s.q + total, s.v + h * s.a + cv * u, s.a + cq * u,
-                                 f_1, m_1, work)
-                    return True
-                if prev is not None and rate > 0.5:
-                    if fresh and rate > 1.0:
-                        break
-                    if not fresh:
-                        self._factor = None  # refactor at the current iterate
-                prev = err
-        self.message = (f"Newton did not converge at t = {s.t:.9g} s with step {h:.3g} s")
-        return False
+            u, qm = self._newton(h, s.q + (1 - af) * pred, vm0, ext, torques)
+        if u is None:
+            return False
+        total = pred + u
+        work = float(applied @ total)
+        if torques is not None:
+            work += float(torque_force(mdl, qm, torques) @ total)
+        cq, cv = 1.0 / (beta * h * h), gamma / (beta * h)
+        self._accept(t_new, s.q + total, s.v + h * s.a + cv * u, s.a + cq * u, f_1, m_1, work)
+        return True
+
+    def _newton(self, h, qm0, vm0, ext, torques):
+        """Modified Newton iterations of one step from the predictor.
+
+        ``qm0``, ``vm0`` are the alpha-averaged predicted coordinates and
+        (with damping, else None) velocities.  Returns the correction ``u``
+        of ``q_{n+1}`` and the final averaged coordinates, or ``(None, None)``
+        with ``message`` set.
+        """
+        s, mdl = self.state, self.model
+        am, af, gamma, beta = coefficients(self.rho_inf)
+        c_acc, c_vel = (1 - am) / (beta * h * h), (1 - af) * gamma / (beta * h)
+        tol, free = self.newton_tol * mdl.length, mdl.free_slice
+        u, qm, accm, vm = np.zeros_like(qm0), qm0, s.a, vm0
+        fresh, prev = False, None
+        for _ in range(self.max_iter):
+            try:
+                if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
+                    self._factorize(qm, h)
+                    fresh, prev = True, None
+                r = self._dynamic_residual(qm, vm, accm, ext, torques)
+                dz = self._factor.solve(r[free] if free is not None else mdl.reduce(r))
+            except np.linalg.LinAlgError as err:
+                self.message = f"iteration matrix is singular at t = {s.t:.9g} s ({err})"
+                return None, None
+            if free is not None:
+                u[free] += dz
+            else:
+                u += mdl.lift(dz)
+            qm, accm = qm0 + (1 - af) * u, s.a + c_acc * u
+            if vm is not None:
+                vm = vm0 + c_vel * u
+            self.n_newton += 1
+            err = abs(dz).max()
+            if not math.isfinite(err):
+                self.message = f"Newton iterate is not finite at t = {s.t:.9g} s"
+                return None, None
+            rate = err / prev if prev is not None else None
+            if err <= tol or (rate is not None and rate < 1.0 and rate / (1.0 - rate) * err <= tol):
+                if rate is not None and rate > REFACTOR_RATE and not fresh:
+                    self._factor = None  # slow contraction: refactor next step
+                return u, qm
+            if rate is not None and rate > 0.5:
+                if fresh and rate > 1.0:
+                    break
+                if not fresh:
+                    self._factor = None  # refactor at the current iterate
+            prev = err
+        self.message = f"Newton did not converge at t = {s.t:.9g} s with step {h:.3g} s"
+        return None, None
 
     def _accept(self, t_new, q1, v1, a1, f_1, m_1, work):
         self.work += work
@@ -369,22 +380,4 @@ class GeneralizedAlpha:
 
         Nothing is changed when the data are refused.
         """
-        d = checkpoint.parse_state(self.model, data)
-        factor = None
-        if d["factor_q"] is not None:
-            saved = (self._factor, self._factor_q, self._factor_h, self.n_factorizations)
-            try:
-                self._factorize(d["factor_q"], d["factor_h"])
-            except np.linalg.LinAlgError as err:
-                raise ValueError(f"state field factor_q gives a singular matrix ({err})") from None
-            factor = self._factor
-            self._factor, self._factor_q, self._factor_h, self.n_factorizations = saved
-        self._factor, self._factor_q, self._factor_h = factor, d["factor_q"], d["factor_h"]
-        self.h_max, self.rho_inf, self.work = d["h_max"], d["rho_inf"], d["work"]
-        self.loading.set_forces(d["forces"])
-        self.loading.torques = d["torques"]
-        self.state = State(d["t"], d["q"], d["v"], d["a"])
-        self._loads_now = (d["t"], d["forces"], d["torques"])
-        for k in ("n_steps", "n_newton", "n_factorizations", "n_rejected"):
-            setattr(self, k, d[k])
-        self.status, self.message = "running", None
+        checkpoint.restore(self, data)
