@@ -67,8 +67,9 @@ def scatter(model, fe: np.ndarray) -> np.ndarray:
 
 
 def _split(model, x: np.ndarray):
-    na, nb = model.n_gauss
-    return x[:, :na], x[:, na:na + nb], x[:, na + nb:]
+    """``r'`` (axial term), ``r'`` and ``r''`` (bending term) at the shared points."""
+    n = model.n_gauss[0]
+    return x[:, :n], x[:, :n], x[:, n:]
 
 
 def element_kernels(model, q: np.ndarray, order: int = 1):
@@ -101,7 +102,7 @@ def element_kernels(model, q: np.ndarray, order: int = 1):
         return (energy,)
     d = model.dim
     gb = ei_w[..., None] * bend[1]
-    stack = np.concatenate(((ea_w * de)[..., None] * ax[1], gb[..., :d], gb[..., d:]), axis=1)
+    stack = np.concatenate(((ea_w * de)[..., None] * ax[1] + gb[..., :d], gb[..., d:]), axis=1)
     fe = model.Gt @ stack
     if order == 1:
         return energy, fe
@@ -114,14 +115,15 @@ def element_kernels(model, q: np.ndarray, order: int = 1):
 def element_matrix(model, h_ax: np.ndarray, h_b: np.ndarray) -> np.ndarray:
     """Element matrices from quadrature-point second derivatives.
 
-    ``h_ax`` (ne, n_axial, dim, dim) is taken with respect to ``r'`` at the
-    axial points, ``h_b`` (ne, n_bend, 2 dim, 2 dim) with respect to
-    ``(r', r'')`` at the bending points; both already include weights.
+    ``h_ax`` (ne, n, dim, dim) is taken with respect to ``r'``, ``h_b``
+    (ne, n, 2 dim, 2 dim) with respect to ``(r', r'')``, both at the shared
+    Gauss points and already including the weights.
     """
-    ne, nb, d = h_b.shape[0], h_b.shape[1], model.dim
-    ke = np.einsum("egi,egxy,egj->eixjy", model.D1a, h_ax, model.D1a, optimize=True)
-    hb = h_b.reshape(ne, nb, 2, d, 2, d)
-    ke = ke + np.einsum("egpi,egpxqy,egqj->eixjy", model.Db, hb, model.Db, optimize=True)
+    ne, n, d = h_b.shape[0], h_b.shape[1], model.dim
+    h = h_b.copy()
+    h[..., :d, :d] += h_ax
+    ke = np.einsum("egpi,egpxqy,egqj->eixjy", model.Db, h.reshape(ne, n, 2, d, 2, d),
+                   model.Db, optimize=True)
     return ke.reshape(ne, 4 * d, 4 * d)
 
 
@@ -142,7 +144,8 @@ def damping_kernels(model, q: np.ndarray, v: np.ndarray, matrix: bool = False):
     e_dot = np.sum(grad_e * va, axis=-1)
     k_dot = np.einsum("egcx,egx->egc", grad_k, np.concatenate((vb, vc), axis=-1))
     gb = ei_w[..., None] * np.einsum("egc,egcx->egx", k_dot, grad_k)
-    stack = np.concatenate(((ea_w * e_dot)[..., None] * grad_e, gb[..., :d], gb[..., d:]), axis=1)
+    stack = np.concatenate(((ea_w * e_dot)[..., None] * grad_e + gb[..., :d], gb[..., d:]),
+                           axis=1)
     fe = model.Gt @ stack
     if not matrix:
         return fe, None

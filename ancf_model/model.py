@@ -50,7 +50,6 @@ class Model:
     q0: np.ndarray
     G: np.ndarray
     Gt: np.ndarray
-    D1a: np.ndarray
     Db: np.ndarray
     wa: np.ndarray
     wb: np.ndarray
@@ -192,19 +191,18 @@ def _line_map(lengths: np.ndarray, dim: int, n_nodes: int) -> np.ndarray:
 
 
 def _tables(mesh: BeamMesh) -> dict:
-    xa, wa = gauss_unit(N_GAUSS_AXIAL)
-    xb, wb = gauss_unit(N_GAUSS_BENDING)
+    """Shape-function derivatives at the (shared) Gauss points of every element."""
+    x, w = gauss_unit(N_GAUSS_AXIAL)
     l = mesh.lengths
-    d1a, d1b, d2b = hermite(xa, l, 1), hermite(xb, l, 1), hermite(xb, l, 2)
-    G = np.ascontiguousarray(np.concatenate((d1a, d1b, d2b), axis=1))
-    # hot path: r', r'' at the shared points and r (for the mass term)
-    G_dyn = np.ascontiguousarray(np.concatenate((d1b, d2b, hermite(xb, l, 0)), axis=1))
+    d1, d2 = hermite(x, l, 1), hermite(x, l, 2)
+    G = np.ascontiguousarray(np.concatenate((d1, d2), axis=1))
+    # hot path: r', r'' and r (for the mass term)
+    G_dyn = np.ascontiguousarray(np.concatenate((d1, d2, hermite(x, l, 0)), axis=1))
     index = 2 * np.arange(mesh.n_elements)[:, None] + np.arange(4)
-    return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)), D1a=d1a,
+    return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)),
                 G_dyn=G_dyn, G_dyn_t=np.ascontiguousarray(np.swapaxes(G_dyn, 1, 2)),
-                element_index=index,
-                Db=np.stack((d1b, d2b), axis=2), wa=wa[None] * l[:, None],
-                wb=wb[None] * l[:, None])
+                element_index=index, Db=np.stack((d1, d2), axis=2),
+                wa=w[None] * l[:, None], wb=w[None] * l[:, None])
 
 
 def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
@@ -224,10 +222,10 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     dim = kern.ELEMENT.dim
     q0 = mesh.coordinates()
     tab = _tables(mesh)
-    na, nb = N_GAUSS_AXIAL, N_GAUSS_BENDING
+    n = N_GAUSS_AXIAL
     x = tab["G"] @ assembly.element_vectors(q0, dim)
-    eps0 = axial_strain(x[:, :na], strain, 0)[0]
-    k0 = kern.reference_curvature(x[:, na:na + nb], x[:, na + nb:], strain)
+    eps0 = axial_strain(x[:, :n], strain, 0)[0]
+    k0 = kern.reference_curvature(x[:, :n], x[:, n:], strain)
     # a curvature below 1e-9 / l is round-off of a straight reference: make it
     # exactly zero, so that the 3D energy is the smooth |k|^2 / 2 there
     k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)

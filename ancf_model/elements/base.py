@@ -44,7 +44,7 @@ import numpy as np
 STRAIN_MODELS = ("elastic-line", "green")
 #: Gauss points per element for the axial and the bending term.
 N_GAUSS_AXIAL = 5
-N_GAUSS_BENDING = 5
+N_GAUSS_BENDING = N_GAUSS_AXIAL  # shared points (the kernels rely on it)
 
 
 @dataclass(frozen=True)
