@@ -162,8 +162,17 @@ def inertia_and_internal_force(model, q: np.ndarray, acc: np.ndarray) -> np.ndar
     included (see :func:`damping_kernels`).
     """
     d = model.dim
-    e = np.concatenate((q.reshape(-1, d), acc.reshape(-1, d)), axis=1)[model.element_index]
-    stack = model.kernels.hot_stack(model, model.G_dyn @ e)
+    return fused_force(model, np.concatenate((q.reshape(-1, d), acc.reshape(-1, d)), axis=1))
+
+
+def fused_force(model, nodal: np.ndarray) -> np.ndarray:
+    """:func:`inertia_and_internal_force` from nodal rows ``[r | acc]``.
+
+    ``nodal`` (2 n_nodes, 2 dim) holds, per nodal vector (position or
+    slope), its coordinates and accelerations: the layout the integrator
+    updates in place, so that the hot path gathers with one indexing call.
+    """
+    stack = model.kernels.hot_stack(model, model.G_dyn @ nodal[model.element_index])
     return scatter(model, model.G_dyn_t @ stack)
 
 

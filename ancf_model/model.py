@@ -70,6 +70,7 @@ class Model:
     hot: dict = None
     _free_rows: np.ndarray = None
     _selection: bool = False
+    _free_slice: slice = None
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -116,10 +117,7 @@ class Model:
     def free_slice(self):
         """``slice`` of the free DOFs when they are one contiguous block of
         identity columns of ``T`` (free or pinned supports only), else None."""
-        rows = self._free_rows
-        if self._selection and rows.size and rows[-1] - rows[0] + 1 == rows.size:
-            return slice(int(rows[0]), int(rows[-1]) + 1)
-        return None
+        return self._free_slice
 
     @property
     def pattern_is_selection(self) -> bool:
@@ -235,7 +233,8 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \
         mat["youngs_modulus"] * mat["second_moment"]
     tab["hot"] = dict(ea_w=ea * tab["wa"], ei_w2=2.0 * ei * tab["wb"], rho_a_w=rho_a * tab["wa"],
-                      one_eps0=1.0 + eps0, k0=k0, length=float(np.sum(mesh.lengths)))
+                      ea_w_one_eps0=ea * tab["wa"] * (1.0 + eps0), k0=k0,
+                      curved=bool(np.any(k0 != 0.0)), length=float(np.sum(mesh.lengths)))
     for arr in (q0, eps0, k0, q_fixed, *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
                 *(v for v in tab.values() if isinstance(v, np.ndarray))):
         arr.setflags(write=False)
@@ -249,8 +248,10 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     rows = np.flatnonzero(target >= 0)
     rows.setflags(write=False)
     object.__setattr__(model, "_free_rows", rows)
-    object.__setattr__(model, "_selection", bool(np.all(coef[rows] == 1.0)
-                                                   and np.all(np.diff(target[rows]) == 1)))
+    selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
+    object.__setattr__(model, "_selection", selection)
+    if selection and rows.size and rows[-1] - rows[0] + 1 == rows.size:
+        object.__setattr__(model, "_free_slice", slice(int(rows[0]), int(rows[-1]) + 1))
     return model
 
 

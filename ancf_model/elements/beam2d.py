@@ -107,17 +107,19 @@ def hot_stack(model, x: np.ndarray) -> np.ndarray:
     out = np.empty(z.shape[:2], dtype=np.complex128)
     norm = np.abs(a)
     g = norm * norm
+    c = (a.conjugate() * b).imag                          # r' x r''
     if model.strain == "elastic-line":
-        axial = hot["ea_w"] * (norm - hot["one_eps0"]) / norm
-        k = (a.conjugate() * b).imag / g                  # curvature
-        s2 = hot["ei_w2"] * (k - hot["k0"]) / g           # 2 EI w (k - k0) / |r'|^2
-        np.subtract((axial - s2 * k) * a, 0.5j * (s2 * b), out=out[:, :n])
+        axial = hot["ea_w"] - hot["ea_w_one_eps0"] / norm  # EA w (|r'| - 1 - eps0) / |r'|
+        k = c / g                                         # curvature
+        s2 = (hot["ei_w2"] * (k - hot["k0"]) if hot["curved"] else hot["ei_w2"] * k) / g
+        axial -= s2 * k                                   # ... - 2 EI w (k - k0) k / |r'|^2
     else:
         axial = hot["ea_w"] * (0.5 * g - 0.5 - model.eps0)
-        c = (a.conjugate() * b).imag
-        k = c / (g * norm)
-        s2 = hot["ei_w2"] * (k - hot["k0"]) / (g * norm)
-        np.subtract((axial - 1.5 * s2 * c / g) * a, 0.5j * (s2 * b), out=out[:, :n])
+        gn = g * norm
+        k = c / gn
+        s2 = (hot["ei_w2"] * (k - hot["k0"]) if hot["curved"] else hot["ei_w2"] * k) / gn
+        axial -= 1.5 * s2 * c / g
+    np.subtract(axial * a, 0.5j * (s2 * b), out=out[:, :n])
     np.multiply(0.5j * s2, a, out=out[:, n:2 * n])
     np.multiply(hot["rho_a_w"], z[:, 2 * n:, 1], out=out[:, 2 * n:])
     return out.view(np.float64).reshape(z.shape[0], z.shape[1], 2)

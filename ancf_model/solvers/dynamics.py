@@ -147,18 +147,21 @@ class GeneralizedAlpha:
         return (mdl.mass_matrix @ acc + assembly.internal_force(mdl, q, v)
                 - ld.gravity_force - ld.applied(q, forces, torques))
 
-    def _dynamic_residual(self, q, v, acc, ext, torques):
+    def _dynamic_residual(self, nodal, v, ext, torques):
         """Negative residual ``ext + Q_T - M acc - Q_int`` (time-loop hot path).
 
-        ``ext`` is the torque-free external force; ``v`` (damping) and
-        ``torques`` may be None when they vanish.
+        ``nodal`` holds the averaged ``[q | acc]`` rows, ``ext`` the
+        torque-free external force; ``v`` (damping) and ``torques`` may be
+        None when they vanish.
         """
         mdl = self.model
-        r = ext - assembly.inertia_and_internal_force(mdl, q, acc)
-        if v is not None:
-            r -= assembly.scatter(mdl, assembly.damping_kernels(mdl, q, v)[0])
-        if torques is not None:
-            r += torque_force(mdl, q, torques)
+        r = ext - assembly.fused_force(mdl, nodal)
+        if v is not None or torques is not None:
+            q = nodal[:, :mdl.dim].ravel()
+            if v is not None:
+                r -= assembly.scatter(mdl, assembly.damping_kernels(mdl, q, v)[0])
+            if torques is not None:
+                r += torque_force(mdl, q, torques)
         return r
 
     @property
@@ -214,12 +217,11 @@ class GeneralizedAlpha:
         torques = m_m if m_m.any() else None
         pred = h * s.v + (0.5 * h * h) * s.a       # q_{n+1} - q_n, constant acceleration
         vm0 = s.v + ((1 - af) * h) * s.a if mdl.damping > 0.0 else None
-        with np.errstate(all="ignore"):
-            u, qm = self._newton(h, s.q + (1 - af) * pred, vm0, ext, torques)
+        u, qm = self._newton(h, s.q + (1 - af) * pred, vm0, ext, torques)
         if u is None:
             return False
         total = pred + u
-        work = float(applied @ total)
+        work = float(applied @ total) if applied is not None else 0.0
         if torques is not None:
             work += float(torque_force(mdl, qm, torques) @ total)
         cq, cv = 1.0 / (beta * h * h), gamma / (beta * h)
@@ -230,22 +232,26 @@ class GeneralizedAlpha:
         """Modified Newton iterations of one step from the predictor.
 
         ``qm0``, ``vm0`` are the alpha-averaged predicted coordinates and
-        (with damping, else None) velocities.  Returns the correction ``u``
-        of ``q_{n+1}`` and the final averaged coordinates, or ``(None, None)``
-        with ``message`` set.
+        (with damping, else None) velocities.  The iterate is kept as nodal
+        rows ``[q_m | a_m]`` (see :func:`ancf_model.assembly.fused_force`),
+        updated by one broadcast per iteration.  Returns the correction
+        ``u`` of ``q_{n+1}`` and the final averaged coordinates, or
+        ``(None, None)`` with ``message`` set.
         """
-        s, mdl = self.state, self.model
+        s, mdl, d = self.state, self.model, self.model.dim
         am, af, gamma, beta = coefficients(self.rho_inf)
-        c_acc, c_vel = (1 - am) / (beta * h * h), (1 - af) * gamma / (beta * h)
+        c_vel = (1 - af) * gamma / (beta * h)
         tol, free = self.newton_tol * mdl.length, mdl.free_slice
-        u, qm, accm, vm = np.zeros_like(qm0), qm0, s.a, vm0
-        fresh, prev = False, None
+        base = np.concatenate((qm0.reshape(-1, d), s.a.reshape(-1, d)), axis=1)
+        scale = np.array([1 - af, (1 - am) / (beta * h * h)])[:, None]
+        u = np.zeros_like(qm0)
+        nodal, vm, fresh, prev = base, vm0, False, None
         for _ in range(self.max_iter):
             try:
                 if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
-                    self._factorize(qm, h)
+                    self._factorize(nodal[:, :d].ravel(), h)
                     fresh, prev = True, None
-                r = self._dynamic_residual(qm, vm, accm, ext, torques)
+                r = self._dynamic_residual(nodal, vm, ext, torques)
                 dz = self._factor.solve(r[free] if free is not None else mdl.reduce(r))
             except np.linalg.LinAlgError as err:
                 self.message = f"iteration matrix is singular at t = {s.t:.9g} s ({err})"
@@ -254,7 +260,7 @@ class GeneralizedAlpha:
                 u[free] += dz
             else:
                 u += mdl.lift(dz)
-            qm, accm = qm0 + (1 - af) * u, s.a + c_acc * u
+            nodal = base + (u.reshape(-1, 1, d) * scale).reshape(-1, 2 * d)
             if vm is not None:
                 vm = vm0 + c_vel * u
             self.n_newton += 1
@@ -266,7 +272,7 @@ class GeneralizedAlpha:
             if err <= tol or (rate is not None and rate < 1.0 and rate / (1.0 - rate) * err <= tol):
                 if rate is not None and rate > REFACTOR_RATE and not fresh:
                     self._factor = None  # slow contraction: refactor next step
-                return u, qm
+                return u, nodal[:, :d].ravel()
             if rate is not None and rate > 0.5:
                 if fresh and rate > 1.0:
                     break
@@ -299,7 +305,7 @@ class GeneralizedAlpha:
         else:
             f_m, m_m = (1 - af) * f_1 + af * f_n, (1 - af) * m_1 + af * m_n
         applied = self.loading.force_part(f_m)
-        out = (f_m, m_m, applied, self.loading.gravity_force + applied)
+        out = (f_m, m_m, applied if applied.any() else None, self.loading.gravity_force + applied)
         self._load_cache = (key, out, af)
         return out
 
@@ -338,12 +344,13 @@ class GeneralizedAlpha:
             return True
         snap = self._snapshot()
         n = max(1, math.ceil((t - t0) / self.h_max * (1.0 - 1e-12)))
-        for i in range(1, n + 1):
-            if not self._advance(t if i == n else t0 + (t - t0) * i / n, 0):
-                self._restore(snap)
-                self.status = "failed"
-                logger.warning("step to t = %r s failed: %s", t, self.message)
-                return False
+        with np.errstate(all="ignore"):  # failures are detected, not warned about
+            for i in range(1, n + 1):
+                if not self._advance(t if i == n else t0 + (t - t0) * i / n, 0):
+                    self._restore(snap)
+                    self.status = "failed"
+                    logger.warning("step to t = %r s failed: %s", t, self.message)
+                    return False
         self.status, self.message = "running", None
         return True
 
