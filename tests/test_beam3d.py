@@ -17,15 +17,7 @@ import pytest
 
 import ancf_model as am
 
-STRAINS = ("elastic-line", "green")
-
-LENGTH = 2.0
-SIDE = 0.01
-AREA = SIDE**2
-SECOND_MOMENT = SIDE**4 / 12.0
-YOUNG = 2.07e11
-DENSITY = 7800.0
-EI = YOUNG * SECOND_MOMENT
+from sections import STRAINS, LENGTH, SIDE, AREA, SECOND_MOMENT, YOUNG, DENSITY, EI  # noqa: E402
 
 # Equality of two codes for the same discrete problem: differences are round-off
 # amplified by the Newton solves (condition number of the tangent ~1e6 here), far

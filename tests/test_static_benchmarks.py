@@ -26,16 +26,7 @@ import pytest
 import ancf_model as am
 
 DATA = Path(__file__).parent / "data"
-STRAINS = ("elastic-line", "green")
-
-LENGTH = 2.0
-SIDE = 0.01
-AREA = SIDE**2
-SECOND_MOMENT = SIDE**4 / 12.0
-YOUNG = 2.07e11
-DENSITY = 7800.0
-EI = YOUNG * SECOND_MOMENT
-EA = YOUNG * AREA
+from sections import STRAINS, LENGTH, SIDE, AREA, SECOND_MOMENT, YOUNG, DENSITY, EI, EA  # noqa: E402
 
 
 def cantilever(strain, n_elements=16, root="clamped"):
