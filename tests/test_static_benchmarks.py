@@ -271,3 +271,20 @@ def test_curved_cantilever_converges_to_castigliano(direction):
               for n in (8, 16, 32)]
     # Cubic Hermite elements: at least third order, i.e. >= 8x per halving.
     assert errors[1] < errors[0] / 8 and errors[2] < errors[1] / 8, errors
+
+
+@pytest.mark.parametrize("load", ["distributed", "gravity"])
+def test_uniform_load_on_a_cantilever_matches_linear_theory(load):
+    """Small uniform load q [N/m]: w_tip = q L^4 / (8 EI) (Euler-Bernoulli)."""
+    model = am.straight_beam("beam2d", length=LENGTH, n_elements=8, youngs_modulus=YOUNG,
+                             density=DENSITY, area=AREA, second_moment=SECOND_MOMENT,
+                             root="clamped")
+    q = 1e-3 * EI / LENGTH**3  # w/L ~ 1.3e-4: geometric nonlinearity ~ (w/L)^2 ~ 2e-8
+    if load == "distributed":
+        st = am.solve_static(model, distributed=(0.0, -q))
+    else:
+        st = am.solve_static(model, gravity=(0.0, -q / (DENSITY * AREA)))
+    assert st.success, st.message
+    # cubic Hermite elements reproduce the quartic deflection's nodal values exactly in
+    # linear theory; what remains is nonlinearity (~2e-8) and axial coupling: 1e-6
+    assert st.tip[1] == pytest.approx(-q * LENGTH**4 / (8 * EI), rel=1e-6)
