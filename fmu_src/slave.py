@@ -23,6 +23,7 @@ import importlib
 import importlib.util
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -95,13 +96,24 @@ class AncfBeamSlave(Fmi2Slave):
             description=spec["description"], getter=getter, setter=setter))
 
     def _fix_pythonfmu(self):
-        """Balance the pythonfmu binary's double release at unload (Linux; see
-        ``pythonfmu_fix``); a no-op at build time, where the binary is not loaded."""
+        """Work around the pythonfmu 0.7 binary's unload bugs (Linux; a no-op at build
+        time, where the binary is not loaded).
+
+        * Its interpreter-guard thread may still be running the library's code when a
+          host unloads the library right after a short-lived instance (seen as a
+          segfault in that thread after a refused initialization, under load).  The
+          library is therefore marked ``RTLD_NODELETE``: it stays mapped until exit.
+        * At exit it releases a static ``shared_ptr`` twice (see ``pythonfmu_fix``).
+        """
         fix = self._config.get("pystate_fix")
         library = (Path(self.resources).parent / "binaries" / "linux64"
                    / f"{self._config['model_identifier']}.so")
         if fix is None or not sys.platform.startswith("linux") or not library.is_file():
             return
+        try:  # pin the already loaded library (RTLD_NOLOAD: never loads a new copy)
+            ctypes.CDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD | os.RTLD_NODELETE)
+        except OSError:
+            pass  # not loaded under this path: nothing to pin
         package = self._bundle()
         module = importlib.import_module(f"{package.__name__}.pythonfmu_fix")
         self._pystate = module.balance_pystate(str(library), fix["offset"])

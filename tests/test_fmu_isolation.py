@@ -177,3 +177,27 @@ def test_pythonfmu_unload_work_around_is_applied_once(fmu2d):
     assert result["counts"] == [2, 1]  # use count raised once, weak count untouched
     assert result["counts_after"] == [2, 1]
     assert result["again"] == "already fixed"
+
+
+
+CYCLES = """
+for k in range(12):
+    f = H.Fmu(ARGS["fmu"], f"refused{k}")
+    assert f.initialize({"youngs_modulus": -1.0}) == 4   # fmi2Fatal
+    f.free()
+H.emit("survived")
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux binary only")
+def test_refused_initializations_followed_by_unload_do_not_crash(fmu2d):
+    """Regression: pythonfmu 0.7's interpreter-guard thread could still be running when a
+    host freed and unloaded an FMU right after a refused initialization; on a loaded
+    machine about half of such processes died with SIGSEGV.  The slave marks the library
+    RTLD_NODELETE.  Three such processes run concurrently (to load the machine): without
+    the fix at least one of them crashed in each of 3 trials (1.2 s each)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(3) as pool:
+        runs = [pool.submit(run_isolated, CYCLES, fmu=str(fmu2d)) for _ in range(3)]
+        assert [run.result() for run in runs] == ["survived"] * 3
