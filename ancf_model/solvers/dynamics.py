@@ -38,7 +38,7 @@ from .linear import BandedFactor
 logger = logging.getLogger(__name__)
 
 #: measured contraction rate above which the next step refactors
-REFACTOR_RATE = 0.1
+REFACTOR_RATE = 0.02
 
 
 
