@@ -9,7 +9,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.lib.stride_tricks import sliding_window_view
 
 from .elements.base import axial_strain
 
@@ -45,11 +44,6 @@ def make_pattern(n_elements: int, dim: int, target, coef) -> Pattern:
     upper = np.flatnonzero(r <= c)
     flat = (u + r[upper] - c[upper]) * n_red + c[upper]
     return Pattern(sel, r, c, k, upper, flat, u, n_red)
-
-
-def element_vectors(q: np.ndarray, dim: int) -> np.ndarray:
-    """Element nodal vectors of a chain, (n_elements, 4, dim), a view of ``q``."""
-    return sliding_window_view(q.reshape(-1, dim), (4, dim))[::2, 0]
 
 
 def gather(model, q: np.ndarray) -> np.ndarray:
@@ -96,7 +90,7 @@ def element_kernels(model, q: np.ndarray, order: int = 1):
     ax = axial_strain(a_ax, model.strain, order)
     de = ax[0] - model.eps0
     bend = kern.bending_energy(a_b, b_b, model.k0, model.strain, order)
-    ea_w, ei_w = model.EA * model.wa, model.EI * model.wb
+    ea_w, ei_w = model.EA * model.w, model.EI * model.w
     energy = 0.5 * np.sum(ea_w * de * de, axis=1) + np.sum(ei_w * bend[0], axis=1)
     if order == 0:
         return (energy,)
@@ -139,8 +133,8 @@ def damping_kernels(model, q: np.ndarray, v: np.ndarray, matrix: bool = False):
     va, vb, vc = _split(model, model.G @ gather(model, v))
     grad_e = axial_strain(a_ax, model.strain, 1)[1]
     grad_k = kern.curvature_gradient(a_b, b_b, model.strain)  # (ne, nb, nc, 2d)
-    ea_w = model.damping * model.EA * model.wa
-    ei_w = model.damping * model.EI * model.wb
+    ea_w = model.damping * model.EA * model.w
+    ei_w = model.damping * model.EI * model.w
     e_dot = np.sum(grad_e * va, axis=-1)
     k_dot = np.einsum("egcx,egx->egc", grad_k, np.concatenate((vb, vc), axis=-1))
     gb = ei_w[..., None] * np.einsum("egc,egcx->egx", k_dot, grad_k)
@@ -206,8 +200,13 @@ def reduced_csr(model, ke: np.ndarray) -> sp.csr_matrix:
 
 def full_csr(model, ke: np.ndarray) -> sp.csr_matrix:
     """Unreduced global matrix (n_dof, n_dof) from element matrices."""
+    return global_csr(ke, model.dim, model.n_dof)
+
+
+def global_csr(ke: np.ndarray, dim: int, n_dof: int) -> sp.csr_matrix:
+    """:func:`full_csr` for a chain of ``dim``-dimensional elements with ``n_dof`` DOFs."""
     ne, ned = ke.shape[0], ke.shape[1]
-    index = 2 * model.dim * np.arange(ne)[:, None] + np.arange(ned)
+    index = 2 * dim * np.arange(ne)[:, None] + np.arange(ned)
     rows = np.broadcast_to(index[:, :, None], ke.shape).ravel()
     cols = np.broadcast_to(index[:, None, :], ke.shape).ravel()
-    return sp.csr_matrix((ke.ravel(), (rows, cols)), shape=(model.n_dof, model.n_dof))
+    return sp.csr_matrix((ke.ravel(), (rows, cols)), shape=(n_dof, n_dof))

@@ -35,6 +35,17 @@ class Model:
         E [Pa], rho [kg/m^3], A [m^2], I [m^4], damping time mu [s].
     mesh : BeamMesh
     supports : tuple of (node, kind)
+    length : float
+        Reference length L [m].
+    w : ndarray, shape (n_elements, n_gauss)
+        Gauss weights times element lengths [m] (shared by all terms).
+    free_rows : ndarray of int
+        Full DOF indices that map to a free coordinate.
+    pattern_is_selection : bool
+        True when ``T`` only selects DOFs (no clamped slope direction).
+    free_slice : slice or None
+        The free DOFs as one contiguous block of identity columns of ``T``
+        (free or pinned supports only), else None.
     """
 
     element: BeamElement
@@ -51,8 +62,7 @@ class Model:
     G: np.ndarray
     Gt: np.ndarray
     Db: np.ndarray
-    wa: np.ndarray
-    wb: np.ndarray
+    w: np.ndarray
     eps0: np.ndarray
     k0: np.ndarray
     mass_matrix: sp.csr_matrix
@@ -67,10 +77,11 @@ class Model:
     element_index: np.ndarray
     G_dyn: np.ndarray
     G_dyn_t: np.ndarray
-    hot: dict = None
-    _free_rows: np.ndarray = None
-    _selection: bool = False
-    _free_slice: slice = None
+    hot: dict
+    length: float
+    free_rows: np.ndarray
+    pattern_is_selection: bool
+    free_slice: slice
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -81,7 +92,6 @@ class Model:
     EA = property(lambda self: self.youngs_modulus * self.area, doc="Axial stiffness [N].")
     EI = property(lambda self: self.youngs_modulus * self.second_moment,
                   doc="Bending stiffness [N m^2].")
-    length = property(lambda self: self.hot["length"], doc="Reference length [m].")
     mass = property(lambda self: self.density * self.area * self.length, doc="Mass [kg].")
 
     def gravity_force(self, gravity) -> np.ndarray:
@@ -107,22 +117,6 @@ class Model:
     def expand(self, z: np.ndarray) -> np.ndarray:
         """Full coordinates ``q = q_fixed + T z``."""
         return self.q_fixed + self.lift(z)
-
-    @property
-    def free_rows(self) -> np.ndarray:
-        """Full DOF indices that map to a free coordinate."""
-        return self._free_rows
-
-    @property
-    def free_slice(self):
-        """``slice`` of the free DOFs when they are one contiguous block of
-        identity columns of ``T`` (free or pinned supports only), else None."""
-        return self._free_slice
-
-    @property
-    def pattern_is_selection(self) -> bool:
-        """True when ``T`` only selects DOFs (no clamped slope direction)."""
-        return self._selection
 
     def nodal(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Split ``q`` into positions and slopes, each (n_nodes, dim)."""
@@ -200,7 +194,7 @@ def _tables(mesh: BeamMesh) -> dict:
     return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)),
                 G_dyn=G_dyn, G_dyn_t=np.ascontiguousarray(np.swapaxes(G_dyn, 1, 2)),
                 element_index=index, Db=np.stack((d1, d2), axis=2),
-                wa=w[None] * l[:, None], wb=w[None] * l[:, None])
+                w=w[None] * l[:, None])
 
 
 def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
@@ -221,7 +215,7 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     q0 = mesh.coordinates()
     tab = _tables(mesh)
     n = N_GAUSS_AXIAL
-    x = tab["G"] @ assembly.element_vectors(q0, dim)
+    x = tab["G"] @ q0.reshape(-1, dim)[tab["element_index"]]
     eps0 = axial_strain(x[:, :n], strain, 0)[0]
     k0 = kern.reference_curvature(x[:, :n], x[:, n:], strain)
     # a curvature below 1e-9 / l is round-off of a straight reference: make it
@@ -232,27 +226,27 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
     rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \
         mat["youngs_modulus"] * mat["second_moment"]
-    tab["hot"] = dict(ea_w=ea * tab["wa"], ei_w2=2.0 * ei * tab["wb"], rho_a_w=rho_a * tab["wa"],
-                      ea_w_one_eps0=ea * tab["wa"] * (1.0 + eps0), k0=k0,
-                      curved=bool(np.any(k0 != 0.0)), length=float(np.sum(mesh.lengths)))
-    for arr in (q0, eps0, k0, q_fixed, *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
+    # constants of the time-loop kernels (hot_stack)
+    tab["hot"] = dict(ea_w=ea * tab["w"], ei_w2=2.0 * ei * tab["w"], rho_a_w=rho_a * tab["w"],
+                      ea_w_one_eps0=ea * tab["w"] * (1.0 + eps0),
+                      curved=bool(np.any(k0 != 0.0)))
+    rows = np.flatnonzero(target >= 0)
+    selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
+    contiguous = selection and rows.size and rows[-1] - rows[0] + 1 == rows.size
+    for arr in (q0, eps0, k0, q_fixed, rows,
+                *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
                 *(v for v in tab.values() if isinstance(v, np.ndarray))):
         arr.setflags(write=False)
-    model = Model(element=kern.ELEMENT, strain=strain, mesh=mesh,
-                  supports=tuple(sorted(supports.items())), kernels=kern, q0=q0,
-                  eps0=eps0, k0=k0, mass_matrix=None, line_map=_line_map(mesh.lengths, dim, mesh.n_nodes),
-                  target=target, coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(),
-                  pattern=assembly.make_pattern(mesh.n_elements, dim, target, coef),
-                  mass_elements=me, **tab, **mat)
-    object.__setattr__(model, "mass_matrix", assembly.full_csr(model, me))
-    rows = np.flatnonzero(target >= 0)
-    rows.setflags(write=False)
-    object.__setattr__(model, "_free_rows", rows)
-    selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
-    object.__setattr__(model, "_selection", selection)
-    if selection and rows.size and rows[-1] - rows[0] + 1 == rows.size:
-        object.__setattr__(model, "_free_slice", slice(int(rows[0]), int(rows[-1]) + 1))
-    return model
+    return Model(element=kern.ELEMENT, strain=strain, mesh=mesh,
+                 supports=tuple(sorted(supports.items())), kernels=kern, q0=q0, eps0=eps0,
+                 k0=k0, mass_matrix=assembly.global_csr(me, dim, q0.size),
+                 line_map=_line_map(mesh.lengths, dim, mesh.n_nodes), target=target,
+                 coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(),
+                 pattern=assembly.make_pattern(mesh.n_elements, dim, target, coef),
+                 mass_elements=me, length=float(np.sum(mesh.lengths)), free_rows=rows,
+                 pattern_is_selection=selection,
+                 free_slice=slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else None,
+                 **tab, **mat)
 
 
 def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus, density,

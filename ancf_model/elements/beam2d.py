@@ -111,13 +111,13 @@ def hot_stack(model, x: np.ndarray) -> np.ndarray:
     if model.strain == "elastic-line":
         axial = hot["ea_w"] - hot["ea_w_one_eps0"] / norm  # EA w (|r'| - 1 - eps0) / |r'|
         k = c / g                                         # curvature
-        s2 = (hot["ei_w2"] * (k - hot["k0"]) if hot["curved"] else hot["ei_w2"] * k) / g
+        s2 = (hot["ei_w2"] * (k - model.k0) if hot["curved"] else hot["ei_w2"] * k) / g
         axial -= s2 * k                                   # ... - 2 EI w (k - k0) k / |r'|^2
     else:
         axial = hot["ea_w"] * (0.5 * g - 0.5 - model.eps0)
         gn = g * norm
         k = c / gn
-        s2 = (hot["ei_w2"] * (k - hot["k0"]) if hot["curved"] else hot["ei_w2"] * k) / gn
+        s2 = (hot["ei_w2"] * (k - model.k0) if hot["curved"] else hot["ei_w2"] * k) / gn
         axial -= 1.5 * s2 * c / g
     np.subtract(axial * a, 0.5j * (s2 * b), out=out[:, :n])
     np.multiply(0.5j * s2, a, out=out[:, n:2 * n])

@@ -115,6 +115,6 @@ def hot_stack(model, x: np.ndarray) -> np.ndarray:
     hot, n = model.hot, model.n_gauss[0]
     a, b, acc = x[:, :n, :3], x[:, n:2 * n, :3], x[:, 2 * n:, 3:]
     eps, grad = axial_strain(a, model.strain, 1)
-    gb = 0.5 * hot["ei_w2"][..., None] * bending_energy(a, b, hot["k0"], model.strain, 1)[1]
+    gb = 0.5 * hot["ei_w2"][..., None] * bending_energy(a, b, model.k0, model.strain, 1)[1]
     return np.concatenate(((hot["ea_w"] * (eps - model.eps0))[..., None] * grad + gb[..., :3],
                            gb[..., 3:], hot["rho_a_w"][..., None] * acc), axis=1)
