@@ -32,14 +32,13 @@ from .. import assembly
 from ..loads import Loading, torque_force
 from ..postprocess import energies, reactions
 from ..state import State
-from . import checkpoint
+from . import checkpoint, timegrid
 from .linear import BandedFactor
 
 logger = logging.getLogger(__name__)
 
 #: measured contraction rate above which the next step refactors
 REFACTOR_RATE = 0.02
-
 
 
 def coefficients(rho_inf: float) -> tuple[float, float, float, float]:
@@ -309,14 +308,15 @@ class GeneralizedAlpha:
         self._load_cache = (key, out, af)
         return out
 
-    def _advance(self, t_end, depth) -> bool:
+    def _advance(self, t_end, depth, h_min) -> bool:
         if self._attempt(t_end):
             return True
         self.n_rejected += 1
-        if depth >= self.max_halvings:
+        if depth >= self.max_halvings or 0.5 * (t_end - self.state.t) < h_min:
             return False
         t_mid = 0.5 * (self.state.t + t_end)
-        return self._advance(t_mid, depth + 1) and self._advance(t_end, depth + 1)
+        return (self._advance(t_mid, depth + 1, h_min)
+                and self._advance(t_end, depth + 1, h_min))
 
     def _snapshot(self):
         return (self.state, self.work, self._factor, self._factor_q, self._factor_h,
@@ -326,33 +326,43 @@ class GeneralizedAlpha:
         (self.state, self.work, self._factor, self._factor_q, self._factor_h,
          self._loads_now) = snap
 
-    def step_to(self, t) -> bool:
-        """Integrate to exactly ``t`` with equal internal steps <= ``h_max``.
+    def step_to(self, t, max_steps=None) -> bool:
+        """Integrate to exactly ``t`` [s] in equal internal steps of at most ``h_max``.
 
-        Returns True on success.  On failure (Newton fails even after
-        ``max_halvings`` step halvings) the state is restored to what it was
+        The grid is :func:`.timegrid.plan`'s: a span within round-off of a whole number
+        of ``h_max`` is that many steps.  ``max_steps`` (int or None: no limit) refuses,
+        without stepping, a request that needs more internal steps.  Returns True on
+        success.  On failure (too many or too short internal steps, Newton failing even
+        after ``max_halvings`` halvings, an arithmetic error) the state is what it was
         before the call, ``status`` is ``"failed"`` and ``message`` says why.
         """
-        try:
-            t = float(t)
-        except (TypeError, ValueError):
-            raise ValueError(f"t must be a number [s], got {t!r}") from None
-        t0 = self.state.t
-        if not math.isfinite(t) or t < t0:
-            raise ValueError(f"t must be finite and >= the current time {t0!r} s, got {t!r}")
+        t0, t = self.state.t, timegrid.target(t, self.state.t)
+        if max_steps is not None:
+            max_steps = _count("max_steps", max_steps, 1)
         if t == t0:
             return True
+        n, h_min, problem = timegrid.plan(t0, t, self.h_max, max_steps)
+        if problem is not None:
+            return self._failed(problem)
         snap = self._snapshot()
-        n = max(1, math.ceil((t - t0) / self.h_max * (1.0 - 1e-12)))
         with np.errstate(all="ignore"):  # failures are detected, not warned about
-            for i in range(1, n + 1):
-                if not self._advance(t if i == n else t0 + (t - t0) * i / n, 0):
-                    self._restore(snap)
-                    self.status = "failed"
-                    logger.warning("step to t = %r s failed: %s", t, self.message)
-                    return False
+            try:
+                for i in range(1, n + 1):
+                    if not self._advance(t if i == n else t0 + (t - t0) * i / n, 0, h_min):
+                        return self._failed(self.message, snap)
+            except ArithmeticError as err:  # ZeroDivisionError when h * h underflows, ...
+                return self._failed(f"arithmetic failure in the step from t = "
+                                    f"{self.state.t!r} s ({type(err).__name__}: {err})", snap)
         self.status, self.message = "running", None
         return True
+
+    def _failed(self, message, snap=None) -> bool:
+        """Report a failed ``step_to`` (state restored from ``snap`` if given)."""
+        if snap is not None:
+            self._restore(snap)
+        self.status, self.message = "failed", message
+        logger.warning("step_to failed: %s", message)
+        return False
 
     def step(self) -> None:
         """Advance by one step of ``h_max`` (with halving); sets ``status``."""
