@@ -72,6 +72,20 @@ def stepper_from(data):
     (lambda d: d.update(format="pickle"), "format"),
     (lambda d: d.update(n_dof=3), "DOFs"),
     (lambda d: d.update(v="__import__('os')"), "'v'"),
+    # every field known, every value in its range (each message names field and range)
+    (lambda d: d.update(extra=1), r"unknown fields \['extra'\]"),
+    (lambda d: d.update(h_max=0.0), r"'h_max' must be a finite number > 0 \[s\]"),
+    (lambda d: d.update(h_max="1e-3"), "'h_max'"),
+    (lambda d: d.update(rho_inf=1.5), r"'rho_inf' must be a number in \[0, 1\]"),
+    (lambda d: d.update(factor_h=1e-300), r"'factor_h' must be in \[1e-15, 0.001001\] s"),
+    (lambda d: d.update(factor_h=1.0), "'factor_h'"),
+    (lambda d: d.update(factor_q=[], factor_h=1e-3), "'factor_h' must be 0 when factor_q"),
+    (lambda d: d.update(t=10**400), "'t' must be a finite number"),
+    (lambda d: d.update(work=float("inf")), "'work'"),
+    (lambda d: d.update(n_steps=-1), r"'n_steps' must be an integer in \[0, 2\*\*63 - 1\]"),
+    (lambda d: d.update(n_newton=2**64), "'n_newton'"),
+    (lambda d: d.update(n_rejected=1.0), "'n_rejected'"),
+    (lambda d: d.update(n_dof=float(d["n_dof"])), "DOFs"),
 ])
 def test_malformed_state_is_refused_and_nothing_changes(mutate, match):
     integ = stepper()
@@ -150,4 +164,18 @@ def test_state_carries_its_integrator_settings():
     a.step_to(0.04)
     b.step_to(0.04)
     assert b.rho_inf == 0.6 and b.h_max == a.h_max
+    assert same_state(a, b)
+
+
+def test_a_state_saved_while_a_refactorization_is_due_continues_identically():
+    """Slow contraction drops the factorization (the next step refactors at its own
+    predictor); a restored stepper must refactor there too, not rebuild the old one."""
+    a = stepper()
+    a.step_to(0.05)
+    a._factor = None  # what GeneralizedAlpha._newton does when contraction is slow
+    saved = a.get_state()
+    assert saved["factor_q"].size == 0 and saved["factor_h"] == 0.0
+    b = stepper_from(saved)
+    a.step_to(0.08)
+    b.step_to(0.08)
     assert same_state(a, b)

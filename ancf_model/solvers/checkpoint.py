@@ -11,73 +11,122 @@ import math
 import numpy as np
 
 from ..state import State
+from . import timegrid
 
 FORMAT = "ancf_model.GeneralizedAlpha/1"
-_SCALARS = ("t", "work", "factor_h", "h_max", "rho_inf")
+_VECTORS = ("q", "v", "a")
 _COUNTERS = ("n_steps", "n_newton", "n_factorizations", "n_rejected")
+#: every field of a state, exactly what :func:`get_state` writes
+FIELDS = frozenset(("format", "element", "n_dof", *_VECTORS, "work", "forces", "torques",
+                    "factor_q", "t", "factor_h", "h_max", "rho_inf", *_COUNTERS))
+#: largest counter accepted: a signed 64-bit integer (2**63 steps would take aeons)
+_MAX_COUNT = 2**63 - 1
+#: largest factor_h relative to h_max: steps are at most h_max (1 + 1e-9) long
+#: (timegrid.COUNT_RTOL) plus the round-off of t_new - t, < 7e-16 |t| <= 7e-4 h since no
+#: step is shorter than 1e-12 |t| (timegrid.MIN_STEP_RATIO)
+_FACTOR_H_RTOL = 1e-3
 
 
 def get_state(integ) -> dict:
-    """Snapshot of a :class:`GeneralizedAlpha` as a dict of plain data."""
+    """Snapshot of a :class:`GeneralizedAlpha` as a dict of plain data.
+
+    ``factor_q`` is empty and ``factor_h`` 0 while no factorization is held (also when
+    the next step is due to refactor), so that a restored stepper refactors just as
+    the original does.
+    """
     s = integ.state
     _, forces, torques = integ._loads_now
+    held = integ._factor is not None and integ._factor_q is not None
     return {"format": FORMAT, "element": integ.model.element.name,
             "n_dof": integ.model.n_dof, "t": s.t, "q": s.q.copy(), "v": s.v.copy(),
             "a": s.a.copy(), "work": integ.work, "forces": np.ravel(forces).copy(),
             "torques": np.ravel(torques).copy(),
-            "factor_q": np.zeros(0) if integ._factor_q is None else integ._factor_q.copy(),
-            "factor_h": integ._factor_h, "h_max": integ.h_max, "rho_inf": integ.rho_inf,
-            **{k: getattr(integ, k) for k in _COUNTERS}}
+            "factor_q": integ._factor_q.copy() if held else np.zeros(0),
+            "factor_h": integ._factor_h if held else 0.0, "h_max": integ.h_max,
+            "rho_inf": integ.rho_inf, **{k: getattr(integ, k) for k in _COUNTERS}}
+
+
+def _shown(value) -> str:
+    """``repr(value)``, shortened to 80 characters for messages."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _array(d, key, size):
     try:
         x = np.array(d[key], dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"state field {key!r} must be a numeric array") from None
     if x.shape != (size,) or not np.all(np.isfinite(x)):
         raise ValueError(f"state field {key!r} must be {size} finite numbers, got shape {x.shape}")
     return x
 
 
-def _scalar(d, key):
+def _scalar(d, key, low=-math.inf, high=math.inf, allowed="a finite number"):
+    """``d[key]`` as a float in [low, high] (ValueError naming the field and the range)."""
     v = d[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(v):
-        raise ValueError(f"state field {key!r} must be a finite number, got {v!r}")
-    return float(v)
+    try:
+        x = float(v) if isinstance(v, (int, float, np.integer, np.floating)) \
+            and not isinstance(v, (bool, np.bool_)) else math.nan
+    except OverflowError:  # an integer beyond the float range
+        x = math.nan
+    if not (math.isfinite(x) and low <= x <= high):
+        raise ValueError(f"state field {key!r} must be {allowed}, got {_shown(v)}")
+    return x
 
 
-def parse_state(model, d) -> dict:
-    """Validate a state dict for ``model``; returns clean values or raises ValueError."""
+def _count(d, key):
+    v = d[key]
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= _MAX_COUNT:
+        raise ValueError(f"state field {key!r} must be an integer in [0, 2**63 - 1], "
+                         f"got {_shown(v)}")
+    return int(v)
+
+
+def _check_fields(model, d):
     if not isinstance(d, dict):
         raise ValueError(f"state must be a dict, got {type(d).__name__}")
     if d.get("format") != FORMAT:
-        raise ValueError(f"state format must be {FORMAT!r}, got {d.get('format')!r}")
-    missing = [k for k in ("q", "v", "a", "forces", "torques", "factor_q", *_SCALARS, *_COUNTERS)
-               if k not in d]
-    if missing:
-        raise ValueError(f"state is missing fields {missing}")
-    if d.get("element") != model.element.name or d.get("n_dof") != model.n_dof:
-        raise ValueError(f"state is for {d.get('element')!r} with {d.get('n_dof')!r} DOFs, "
-                         f"not {model.element.name!r} with {model.n_dof} DOFs")
+        raise ValueError(f"state format must be {FORMAT!r}, got {_shown(d.get('format'))}")
+    missing, unknown = sorted(FIELDS - set(d)), sorted(map(str, set(d) - FIELDS))
+    if missing or unknown:
+        what = [f"is missing fields {_shown(missing)}"] if missing else []
+        what += [f"has unknown fields {_shown(unknown)}"] if unknown else []
+        raise ValueError(f"state {' and '.join(what)}; the fields are {sorted(FIELDS)}")
+    if d["element"] != model.element.name or type(d["n_dof"]) is not int \
+            or d["n_dof"] != model.n_dof:
+        raise ValueError(f"state is for {_shown(d['element'])} with {_shown(d['n_dof'])} "
+                         f"DOFs, not {model.element.name!r} with {model.n_dof} DOFs")
+
+
+def parse_state(model, d) -> dict:
+    """Validate a state dict for ``model``; returns clean values or raises ValueError.
+
+    Every field of :func:`get_state` must be there, and nothing else; each refusal names
+    the field and its allowed range.
+    """
+    _check_fields(model, d)
     n, nn = model.n_dof, model.n_nodes
-    out = {k: _array(d, k, n) for k in ("q", "v", "a")}
+    out = {k: _array(d, k, n) for k in _VECTORS}
     out["forces"] = _array(d, "forces", nn * model.dim).reshape(nn, model.dim)
     width = 1 if model.dim == 2 else 3
     out["torques"] = _array(d, "torques", nn * width).reshape((nn,) if width == 1 else (nn, 3))
-    fq = np.asarray(d["factor_q"], dtype=float).ravel()
-    out["factor_q"] = None if fq.size == 0 else _array(d, "factor_q", n)
-    out.update({k: _scalar(d, k) for k in _SCALARS})
-    if out["h_max"] <= 0 or not 0 <= out["rho_inf"] <= 1 or out["factor_h"] < 0:
-        raise ValueError("state fields h_max > 0, 0 <= rho_inf <= 1, factor_h >= 0 required")
-    if out["factor_q"] is not None and out["factor_h"] <= 0:
-        raise ValueError("state field factor_h must be > 0 when factor_q is given")
-    for k in _COUNTERS:
-        v = d[k]
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
-            raise ValueError(f"state field {k!r} must be a non-negative integer, got {v!r}")
-        out[k] = int(v)
+    try:
+        empty = np.size(d["factor_q"]) == 0
+    except (TypeError, ValueError):
+        empty = False
+    out["factor_q"] = None if empty else _array(d, "factor_q", n)
+    out["t"], out["work"] = _scalar(d, "t"), _scalar(d, "work")
+    h_max = out["h_max"] = _scalar(d, "h_max", 5e-324, allowed="a finite number > 0 [s]")
+    out["rho_inf"] = _scalar(d, "rho_inf", 0.0, 1.0, "a number in [0, 1]")
+    if out["factor_q"] is None:
+        out["factor_h"] = _scalar(d, "factor_h", 0.0, 0.0, "0 when factor_q is empty")
+    else:
+        low, high = timegrid.MIN_STEP_RATIO * h_max, (1.0 + _FACTOR_H_RTOL) * h_max
+        out["factor_h"] = _scalar(d, "factor_h", low, high,
+                                  f"in [{low:.6g}, {high:.6g}] s (1e-12 to 1 + 1e-3 times "
+                                  "h_max) when factor_q is given")
+    out.update({k: _count(d, k) for k in _COUNTERS})
     return out
 
 
@@ -92,8 +141,9 @@ def restore(integ, data) -> None:
         try:
             integ._factorize(d["factor_q"], d["factor_h"])
             factor = integ._factor
-        except np.linalg.LinAlgError as err:
-            raise ValueError(f"state field factor_q gives a singular matrix ({err})") from None
+        except (np.linalg.LinAlgError, ArithmeticError, FloatingPointError) as err:
+            raise ValueError(f"state fields factor_q, factor_h give no usable iteration "
+                             f"matrix ({type(err).__name__}: {err})") from None
         finally:
             (integ._factor, integ._factor_q, integ._factor_h, integ.n_factorizations,
              integ.rho_inf) = saved
