@@ -22,6 +22,12 @@ ELEMENTS = {"beam2d": (2, "AncfBeam2D"), "beam3d": (3, "AncfBeam3D")}
 #: smallest positive double: ``value >= POSITIVE`` is exactly ``value > 0`` for doubles
 POSITIVE = 5e-324
 
+#: lower bound of ``max_internal_step`` [s].  The iteration matrix carries M / (beta h^2):
+#: below ~1e-8 s a step's acceleration term h^2 a / 2 (5e-16 m at 10 m/s^2) is at the
+#: round-off of q for a beam of order 1 m, so round-off swamps the accelerations, and a
+#: second takes more than 1e8 internal steps.
+MIN_INTERNAL_STEP = 1e-8
+
 #: SI units used by the variables -> exponents of the SI base units (kg, m, s, rad)
 UNITS = {
     "m": {"m": 1},
@@ -117,7 +123,12 @@ def _parameters(dim: int) -> list[Variable]:
                    "2 clamped (position and slope fixed)", 0, 2, kind="Integer"),
         _parameter("max_internal_step", "s", 1e-4,
                    "Largest internal generalized-alpha step; every communication step is "
-                   "split into equal internal steps no longer than this (> 0)", POSITIVE),
+                   "split into equal internal steps no longer than this (>= 1e-8)",
+                   MIN_INTERNAL_STEP),
+        _parameter("max_internal_steps", None, 100000,
+                   "Most internal steps in one communication step: a doStep that needs "
+                   "more is refused with fmi2Discard before integrating (>= 1)", 1,
+                   kind="Integer"),
         _parameter("rho_inf", "1", 1.0, "Spectral radius at infinite frequency of the "
                    "generalized-alpha method (1: no numerical damping)", 0.0, 1.0),
     ]

@@ -88,10 +88,13 @@ def test_parameters_match_the_specification(fmu2d):
 
 def test_ranges_where_physics_demands(fmu2d):
     scalars = _scalars(_xml(fmu2d))
-    for name in ("length", "area", "second_moment", "youngs_modulus", "density",
-                 "max_internal_step"):
+    for name in ("length", "area", "second_moment", "youngs_modulus", "density"):
         low = float(scalars[name].find("Real").get("min"))
         assert low > 0.0 and low == 5e-324  # x >= 5e-324 is exactly x > 0 for doubles
+    # below 1e-8 s round-off swamps the accelerations (fmu_src/variables.py)
+    assert float(scalars["max_internal_step"].find("Real").get("min")) == 1e-8
+    steps = scalars["max_internal_steps"].find("Integer")
+    assert (steps.get("start"), steps.get("min"), steps.get("max")) == ("100000", "1", None)
     assert float(scalars["damping"].find("Real").get("min")) == 0.0
     rho = scalars["rho_inf"].find("Real")
     assert (float(rho.get("min")), float(rho.get("max"))) == (0.0, 1.0)

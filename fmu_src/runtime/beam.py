@@ -12,9 +12,11 @@ import importlib
 import math
 import pkgutil
 from types import ModuleType
+from typing import Optional
+
 import numpy as np
 
-from . import layout
+from . import codec, layout
 
 
 def import_library(package: str) -> ModuleType:
@@ -63,9 +65,14 @@ def check_parameters(specs: list, values: dict) -> list:
         name, value = spec["name"], values[spec["name"]]
         low = -math.inf if spec["min"] is None else spec["min"]
         high = math.inf if spec["max"] is None else spec["max"]
-        if not (math.isfinite(value) and low <= value <= high):
+        try:
+            valid = math.isfinite(value) and low <= value <= high
+        except OverflowError:  # an integer beyond the double range
+            valid = False
+        if not valid:
             unit = f" {spec['unit']}" if spec.get("unit") not in (None, "1") else ""
-            problems.append(f"parameter {name} = {value!r}{unit} is invalid: it must be "
+            shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+            problems.append(f"parameter {name} = {shown}{unit} is invalid: it must be "
                             f"{_range_text(spec)}")
     directions = [n for n in values if n.startswith("direction_")]
     if directions and all(values[n] == 0.0 for n in directions):
@@ -76,6 +83,48 @@ def check_parameters(specs: list, values: dict) -> list:
 
 def _vector(values: dict, prefix: str, dim: int) -> tuple:
     return tuple(float(values[f"{prefix}_{a}"]) for a in layout.AXES[:dim])
+
+
+def _dimension(element: str) -> int:
+    return 2 if element == "beam2d" else 3
+
+
+def max_state_bytes(element: str, n_elements: int, parameter_names) -> int:
+    """Largest serialized state (:mod:`.codec`) an FMU of this size can produce [bytes].
+
+    Counts every number a state holds, each at its longest text form (a few kB for a
+    beam), so a larger blob is refused before it is decoded.
+
+    Parameters
+    ----------
+    element : str
+        ``"beam2d"`` or ``"beam3d"``.
+    n_elements : int
+        Number of elements.
+    parameter_names : iterable of str
+        The FMU's parameters.
+    """
+    names = list(parameter_names)
+    dim, n_nodes = _dimension(element), n_elements + 1
+    n_dof = 2 * dim * n_nodes  # [r, r'] per node
+    torque = 1 if dim == 2 else 3
+    numbers = (4 * n_dof  # q, v, a, factor_q
+               + n_nodes * (3 * dim + torque)  # forces, torques; inputs, applied (slave)
+               + len(names)  # parameter values
+               + 24)  # scalars, counters, array shapes, version, n_elements (18 in all)
+    return codec.max_bytes(numbers, names)
+
+
+def _forces(values, n_nodes: int, dim: int, what: str) -> np.ndarray:
+    """Nodal forces as a flat finite float vector of ``n_nodes * dim`` entries [N]."""
+    try:
+        forces = np.array(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{what} must be {n_nodes * dim} numbers [N]") from None
+    if forces.shape != (n_nodes * dim,) or not np.all(np.isfinite(forces)):
+        raise ValueError(f"{what} must be {n_nodes * dim} finite numbers [N], got shape "
+                         f"{forces.shape}")
+    return forces
 
 
 class BeamRuntime:
@@ -100,9 +149,11 @@ class BeamRuntime:
     def __init__(self, am: ModuleType, element: str, n_elements: int, parameters: dict,
                  inputs, start_time: float = 0.0):
         self.parameters = dict(parameters)
-        self.dim = 2 if element == "beam2d" else 3
+        self.dim = _dimension(element)
         self.n_nodes = n_elements + 1
+        self._am = am
         p = self.parameters
+        self.max_steps = int(p["max_internal_steps"])
         if self.dim == 2:
             direction = (math.cos(p["angle"]), math.sin(p["angle"]))
         else:
@@ -113,7 +164,7 @@ class BeamRuntime:
             second_moment=p["second_moment"], root=layout.SUPPORTS[int(p["support"])],
             origin=_vector(p, "root", self.dim), direction=direction,
             damping=p["damping"])
-        self._applied = np.array(inputs, dtype=float)
+        self._applied = _forces(inputs, self.n_nodes, self.dim, "the initial nodal forces")
         forces = self._applied.reshape(self.n_nodes, self.dim) if self._applied.any() \
             else None
         self.integrator = am.GeneralizedAlpha(
@@ -145,7 +196,7 @@ class BeamRuntime:
         if changed:
             self.integrator.set_forces(forces.reshape(self.n_nodes, self.dim))
             self._applied = forces
-        ok = bool(self.integrator.step_to(t_end))
+        ok = bool(self.integrator.step_to(t_end, max_steps=self.max_steps))
         if ok:
             self._y = self._empty()
         elif changed:
@@ -187,13 +238,69 @@ class BeamRuntime:
                  for k, v in self.integrator.get_state().items()}
         return state, self._applied.tolist()
 
-    def set_state(self, state: dict, applied) -> None:
-        """Restore what :meth:`get_state` returned (``ValueError`` if malformed)."""
-        forces = np.array(applied, dtype=float)
-        if forces.shape != (self.n_nodes * self.dim,):
-            raise ValueError(f"applied forces must have {self.n_nodes * self.dim} entries, "
-                             f"got {forces.shape}")
+    def check_step(self, t_end: float, step_size: float) -> Optional[str]:
+        """Why a communication step to ``t_end`` is refused before integrating, or None.
+
+        Refused: more internal steps than the parameter ``max_internal_steps``, or
+        internal steps shorter than the library's shortest meaningful step.
+
+        Parameters
+        ----------
+        t_end : float
+            End of the step [s].
+        step_size : float
+            The master's communication step size [s] (named in the message).
+        """
+        timegrid = self._am.solvers.timegrid
+        t_now, h_max = self.time, self.integrator.h_max
+        n, h_min, _ = timegrid.plan(t_now, t_end, h_max)
+        if n > self.max_steps:
+            return (f"communicationStepSize = {step_size!r} s needs {n} internal steps of "
+                    f"at most max_internal_step = {h_max!r} s, more than "
+                    f"max_internal_steps = {self.max_steps}; use a shorter communication "
+                    "step (or raise max_internal_steps)")
+        if not (t_end - t_now) / n >= h_min:
+            return (f"communicationStepSize = {step_size!r} s at t = {t_now!r} s is shorter "
+                    f"than the shortest internal step {h_min:.3g} s "
+                    f"({timegrid.MIN_STEP_RATIO:g} of max(max_internal_step, |t|))")
+        return None
+
+    def set_state(self, state: dict, applied, start_time: Optional[float] = None) -> None:
+        """Restore what :meth:`get_state` returned (``ValueError`` if malformed).
+
+        Beyond the library's checks the state must fit this runtime: ``h_max`` and
+        ``rho_inf`` equal to the parameters ``max_internal_step`` and ``rho_inf``, the
+        integrator's forces equal to ``applied``, no torques, ``t >= start_time``.
+        Nothing changes when the state is refused.
+        """
+        forces = _forces(applied, self.n_nodes, self.dim, "the state's applied forces")
+        self._check_settings(state)
+        parsed = self._am.solvers.checkpoint.parse_state(self.integrator.model, state)
+        self._check_fits(parsed, forces, start_time)
         self.integrator.set_state(
             {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()})
         self._applied = forces
         self._y = self._empty()
+
+    def _check_settings(self, state) -> None:
+        """The integrator settings must be the parameters (checked first: they bound the
+        other fields)."""
+        if not isinstance(state, dict):
+            return  # refused by the library's parse_state
+        for field, name in (("h_max", "max_internal_step"), ("rho_inf", "rho_inf")):
+            value = state.get(field)
+            if field in state and not (type(value) is float
+                                       and value == self.parameters[name]):
+                raise ValueError(f"integrator field {field} = {value!r} must equal the "
+                                 f"state's parameter {name} = {self.parameters[name]!r}")
+
+    def _check_fits(self, d: dict, forces: np.ndarray, start_time) -> None:
+        if not np.array_equal(d["forces"].ravel(), forces):
+            raise ValueError("integrator field forces must equal the state's applied forces "
+                             f"({self.n_nodes * self.dim} values [N])")
+        if d["torques"].any():
+            raise ValueError("integrator field torques must be 0 (this FMU has no torque "
+                             "inputs)")
+        if start_time is not None and not d["t"] >= start_time:
+            raise ValueError(f"integrator field t = {d['t']!r} s must be >= the state's "
+                             f"start time {start_time!r} s")

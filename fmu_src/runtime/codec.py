@@ -24,13 +24,25 @@ import numpy as np
 
 FORMAT = "ancf-fmu-state"
 VERSION = 1
-#: largest accepted serialized state [bytes]; real states are a few kB
+#: hard cap of a serialized state [bytes], whatever the caller's bound; real states are a
+#: few kB (see :func:`max_bytes`: 64 MiB is a beam of ~30,000 3D elements)
 MAX_BYTES = 64 * 2**20
+#: bytes of one number at most: repr of a double is at most 24 characters
+#: ("-2.2250738585072014e-308"; 64-bit counters have 19 digits), plus ", " (the default
+#: separator of json.dumps; :meth:`Snapshot.to_bytes` writes ",")
+NUMBER_BYTES = 26
+#: bytes of a name at most beyond its own length: quotes, ": " and slack
+NAME_BYTES = 6
+#: keys, format strings, identity and array records of a state: ~1.2 kB (measured on
+#: beam2d/beam3d states written with json.dumps' default separators); 2 kB leaves room
+#: for a longer model identifier
+FIXED_BYTES = 2048
 _MAX_DEPTH = 6
 _DTYPES = {"float64": np.float64, "int64": np.int64, "bool": np.bool_}
 _ARRAY_KEYS = {"__ndarray__", "shape", "data"}
 _TOP_KEYS = {"format", "version", "model", "slave", "integrator"}
 _SLAVE_KEYS = {"initialized", "parameters", "inputs", "applied", "start_time"}
+_MODEL_KEYS = {"model_identifier", "element", "n_elements"}
 
 
 class StateError(ValueError):
@@ -111,7 +123,11 @@ def _decode_array(doc: dict, where: str) -> np.ndarray:
     scalar = (bool,) if dtype is np.bool_ else (int,) if dtype is np.int64 else (int, float)
     if not all(type(x) in scalar for x in data):
         raise StateError(f"{where}: array data must be {doc['__ndarray__']} numbers")
-    return np.array(data, dtype=dtype).reshape(shape)
+    try:
+        return np.array(data, dtype=dtype).reshape(shape)
+    except OverflowError:  # an integer beyond int64 or a float beyond the double range
+        raise StateError(f"{where}: array data out of the {doc['__ndarray__']} range") \
+            from None
 
 
 def _decode(value: Any, where: str, depth: int = 0) -> Any:
@@ -145,18 +161,38 @@ def _check_slave(slave: Any) -> dict:
             continue
         if not isinstance(vec, list) or not all(type(x) in (int, float) for x in vec):
             raise StateError(f"'slave.{key}' must be a list of numbers")
-    if type(slave["start_time"]) not in (int, float):
-        raise StateError("'slave.start_time' must be a number")
+    if type(slave["start_time"]) is not float or not math.isfinite(slave["start_time"]):
+        raise StateError(f"'slave.start_time' must be a finite number [s], got "
+                         f"{slave['start_time']!r}"[:120])
     return slave
 
 
-def decode(data: bytes) -> Snapshot:
+def max_bytes(n_numbers: int, names) -> int:
+    """Largest serialized state with this many numbers and these names [bytes].
+
+    Parameters
+    ----------
+    n_numbers : int
+        Numbers in the state (vector entries, scalars, counters, array shapes).
+    names : iterable of str
+        Names of variable length (e.g. the parameter names).
+    """
+    return NUMBER_BYTES * n_numbers + sum(len(n) + NAME_BYTES for n in names) + FIXED_BYTES
+
+
+def decode(data: bytes, limit: Optional[int] = None) -> Snapshot:
     """Parse serialized state bytes.
+
+    The size is checked before anything is decoded, so refusing a large blob costs
+    nothing.
 
     Parameters
     ----------
     data : bytes
         Output of :meth:`Snapshot.to_bytes`.
+    limit : int, optional
+        Largest size this FMU's own states can have [bytes] (:func:`max_bytes`); never
+        more than :data:`MAX_BYTES`.
 
     Returns
     -------
@@ -167,8 +203,10 @@ def decode(data: bytes) -> Snapshot:
     StateError
         If the bytes are not a state of this format and version (the message says why).
     """
-    if len(data) > MAX_BYTES:
-        raise StateError(f"serialized state of {len(data)} bytes exceeds {MAX_BYTES} bytes")
+    limit = MAX_BYTES if limit is None else min(int(limit), MAX_BYTES)
+    if len(data) > limit:
+        raise StateError(f"serialized state of {len(data)} bytes is larger than the "
+                         f"{limit} bytes a state of this FMU can have")
     try:
         doc = json.loads(bytes(data).decode("utf-8"))
     except (ValueError, RecursionError) as exc:  # incl. UnicodeDecodeError, JSONDecodeError
@@ -181,9 +219,10 @@ def decode(data: bytes) -> Snapshot:
     if set(doc) != _TOP_KEYS:
         raise StateError(f"state must have exactly the keys {sorted(_TOP_KEYS)}")
     model = doc["model"]
-    if not isinstance(model, dict) or not all(
+    if not isinstance(model, dict) or set(model) != _MODEL_KEYS or not all(
             type(v) in (int, str) for v in model.values()):
-        raise StateError("'model' must be an object of names and integers")
+        raise StateError(f"'model' must be an object of strings and integers with the keys "
+                         f"{sorted(_MODEL_KEYS)}")
     slave = _check_slave(_decode(doc["slave"], "slave"))
     integrator = doc["integrator"]
     if integrator is not None:

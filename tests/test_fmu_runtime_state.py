@@ -1,0 +1,207 @@
+"""What the FMU runtime accepts as a state and as a step, without an FMU (in-process).
+
+A state blob is refused before it is decoded when it is larger than any state of the FMU
+can be; after decoding, every key must be known and every value in range and consistent
+with the state's parameters.  A communication step that needs more internal steps than
+``max_internal_steps``, or internal steps too short to mean anything, is refused before
+integrating.  Every refusal names the field or parameter and what is allowed.
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import ancf_model as am
+from fmu_src.runtime import beam, codec
+from fmu_src.variables import variables
+
+ELEMENT, N_ELEMENTS = "beam2d", 2
+N_INPUTS = (N_ELEMENTS + 1) * 2
+
+
+def _specs(element=ELEMENT, n_elements=N_ELEMENTS):
+    return [v.to_json() for v in variables(element, n_elements) if v.causality == "parameter"]
+
+
+def _defaults(specs=None):
+    return {s["name"]: s["start"] for s in (specs or _specs())}
+
+
+def _runtime(**parameters):
+    params = dict(_defaults(), **parameters)
+    assert beam.check_parameters(_specs(), params) == []
+    return beam.BeamRuntime(am, ELEMENT, N_ELEMENTS, params, [0.0] * N_INPUTS)
+
+
+@pytest.fixture()
+def stepped():
+    """A runtime after 10 steps of 1 ms with a tip load, and its state."""
+    rt = _runtime()
+    inputs = [0.0] * (N_INPUTS - 1) + [-0.5]
+    for k in range(1, 11):
+        assert rt.advance(k * 1e-3, inputs)[0]
+    return rt, *rt.get_state()
+
+
+# ------------------------------------------------------------------- size before decoding
+def _no_json(monkeypatch):
+    def refuse(*args, **kwargs):
+        raise AssertionError("json.loads must not be called on an oversized blob")
+    monkeypatch.setattr(codec.json, "loads", refuse)
+
+
+@pytest.mark.parametrize("size", [16_800_000, 64 * 2**20])
+def test_oversized_blobs_are_refused_before_decoding(monkeypatch, size):
+    limit = beam.max_state_bytes(ELEMENT, 8, _defaults(_specs(ELEMENT, 8)))
+    data = b"[" * (size // 2) + b"]" * (size // 2)
+    _no_json(monkeypatch)
+    with pytest.raises(codec.StateError, match=f"state of {size} bytes is larger than the "
+                                                 f"{limit} bytes a state of this FMU can"):
+        codec.decode(data, limit)
+
+
+def test_the_hard_cap_holds_without_a_bound(monkeypatch):
+    _no_json(monkeypatch)
+    with pytest.raises(codec.StateError, match="larger than the 67108864 bytes"):
+        codec.decode(b" " * (codec.MAX_BYTES + 1))
+    with pytest.raises(codec.StateError, match="larger than the 67108864 bytes"):
+        codec.decode(b" " * (codec.MAX_BYTES + 1), 10 * codec.MAX_BYTES)
+
+
+def _longest(value):
+    """The same structure with every number at its longest JSON text."""
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, float):
+        return -2.2250738585072014e-308  # 24 characters, the longest repr of a double
+    if isinstance(value, int):
+        return -(2**63 - 1)  # a counter at its largest (20 characters)
+    if isinstance(value, dict):
+        return {k: _longest(v) for k, v in value.items()}
+    return [_longest(v) for v in value]
+
+
+@pytest.mark.parametrize("element, n_elements", [("beam2d", 8), ("beam3d", 4),
+                                                 ("beam2d", 1)])
+def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(element,
+                                                                            n_elements):
+    specs = _specs(element, n_elements)
+    n_inputs = (n_elements + 1) * (2 if element == "beam2d" else 3)
+    rt = beam.BeamRuntime(am, element, n_elements, _defaults(specs), [0.0] * n_inputs)
+    assert rt.advance(1e-3, [1.0] * n_inputs)[0]
+    integrator, applied = rt.get_state()
+    slave = {"initialized": True, "parameters": _defaults(specs), "inputs": applied,
+             "applied": applied, "start_time": 0.0}
+    model = {"model_identifier": "AncfBeam2D", "element": element, "n_elements": n_elements}
+    doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
+    worst = json.dumps(_longest(doc)).encode()  # default separators: ", " and ": "
+    limit = beam.max_state_bytes(element, n_elements, _defaults(specs))
+    assert len(worst) <= limit
+    # tight enough to mean something: the worst case plus at most 3 kB (the 2 kB allowance
+    # for keys and strings and slack per number), a few kB in all
+    assert limit < len(worst) + 3000 and limit < 12_000
+
+
+# ---------------------------------------------------------------------- keys and values
+def _blob(stepped, change):
+    rt, integrator, applied = stepped
+    slave = {"initialized": True, "parameters": dict(rt.parameters), "inputs": applied,
+             "applied": applied, "start_time": 0.0}
+    model = {"model_identifier": "AncfBeam2D", "element": ELEMENT, "n_elements": N_ELEMENTS}
+    doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
+    change(doc)
+    return json.dumps(doc).encode()
+
+
+@pytest.mark.parametrize("change, reason", [
+    (lambda d: d["model"].update(extra=1), r"'model' must be an object .* with the keys"),
+    (lambda d: d["slave"].update(start_time=math.nan), "'slave.start_time' must be a finite"),
+    (lambda d: d["slave"].update(start_time=0), "'slave.start_time' must be a finite"),
+    (lambda d: d["integrator"].update(n_steps={"__ndarray__": "int64", "shape": [1],
+                                               "data": [2**70]}), "out of the int64 range"),
+])
+def test_codec_refuses_unknown_keys_and_values_out_of_range(stepped, change, reason):
+    with pytest.raises(codec.StateError, match=reason):
+        codec.decode(_blob(stepped, change))
+
+
+def _integrator(stepped, **changes):
+    _, integrator, _ = stepped
+    return dict(integrator, **changes)
+
+
+@pytest.mark.parametrize("field, value, reason", [
+    ("h_max", 1e-12, r"integrator field h_max = 1e-12 must equal the state's parameter "
+                     r"max_internal_step = 0.0001"),
+    ("h_max", 1e-300, "integrator field h_max = 1e-300 must equal"),
+    ("rho_inf", 0.5, "integrator field rho_inf = 0.5 must equal the state's parameter "
+                     "rho_inf = 1.0"),
+    ("forces", np.zeros(N_INPUTS), "integrator field forces must equal the state's applied"),
+    ("torques", np.ones(N_ELEMENTS + 1), "integrator field torques must be 0"),
+    ("t", -1.0, r"integrator field t = -1.0 s must be >= the state's start time 0.0 s"),
+    ("unknown", 1, r"unknown fields \['unknown'\]"),
+])
+def test_runtime_refuses_states_that_do_not_fit_and_changes_nothing(stepped, field, value,
+                                                                    reason):
+    rt, _, applied = stepped
+    before = rt.get_state()
+    with pytest.raises(ValueError, match=reason):
+        rt.set_state(_integrator(stepped, **{field: value}), applied, 0.0)
+    after = rt.get_state()
+    assert after[1] == before[1]
+    assert all(np.array_equal(after[0][k], before[0][k]) for k in before[0])
+
+
+@pytest.mark.parametrize("applied, reason", [
+    ([0.0] * (N_INPUTS - 1), "applied forces must be 6 finite numbers"),
+    ([math.nan] * N_INPUTS, "applied forces must be 6 finite numbers"),
+    (["x"] * N_INPUTS, "applied forces must be 6 numbers"),
+])
+def test_runtime_refuses_bad_applied_forces(stepped, applied, reason):
+    rt, integrator, _ = stepped
+    with pytest.raises(ValueError, match=reason):
+        rt.set_state(integrator, applied, 0.0)
+
+
+def test_a_fitting_state_is_restored(stepped):
+    rt, integrator, applied = stepped
+    twin = _runtime()
+    twin.set_state(integrator, applied, 0.0)
+    assert twin.output(0) == rt.output(0) and twin.time == rt.time
+
+
+# -------------------------------------------------------------------------- parameters
+@pytest.mark.parametrize("name, value, text", [
+    ("max_internal_step", 1e-12, "max_internal_step = 1e-12 s is invalid: it must be a "
+                                 "finite number >= 1e-08"),
+    ("max_internal_steps", 0, "max_internal_steps = 0 is invalid: it must be an integer >= 1"),
+    ("support", 10**400, "support = 1000000000000000000000000000000000000... is invalid"),
+])
+def test_step_parameters_have_sound_bounds(name, value, text):
+    problems = beam.check_parameters(_specs(), dict(_defaults(), **{name: value}))
+    assert len(problems) == 1 and text in problems[0]
+
+
+# ------------------------------------------------------------------------------ steps
+def test_a_step_needing_too_many_internal_steps_is_refused_before_integrating():
+    rt = _runtime()
+    message = rt.check_step(1e6, 1e6)
+    assert message == ("communicationStepSize = 1000000.0 s needs 10000000000 internal steps "
+                       "of at most max_internal_step = 0.0001 s, more than "
+                       "max_internal_steps = 100000; use a shorter communication step (or "
+                       "raise max_internal_steps)")
+    assert _runtime(max_internal_steps=10).check_step(1e-3, 1e-3) is None  # exactly 10
+    assert "needs 11 internal steps" in _runtime(max_internal_steps=10).check_step(1.1e-3,
+                                                                                    1.1e-3)
+    # the runtime passes the cap to the library as well: refused there without stepping
+    ok, text = _runtime(max_internal_steps=10).advance(1.1e-3, [0.0] * N_INPUTS)
+    assert not ok and "more than max_steps = 10" in text
+
+
+def test_a_step_too_short_to_mean_anything_is_refused_before_integrating():
+    rt = _runtime()
+    assert rt.check_step(1e-300, 1e-300) == (
+        "communicationStepSize = 1e-300 s at t = 0.0 s is shorter than the shortest "
+        "internal step 1e-16 s (1e-12 of max(max_internal_step, |t|))")
+    assert rt.check_step(1e-3, 1e-3) is None
