@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from html import escape
 
+from .provenance import LICENSE_FOLDER
 from .variables import POSITIVE, Variable
 
 _STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}"
@@ -79,8 +80,17 @@ def _rows(variables: list) -> str:
     return f"<table><tr>{head}</tr>\n" + "\n".join(rows) + "\n</table>"
 
 
+def _licenses(licenses) -> str:
+    if not licenses:
+        return ""
+    items = "".join(f'<li><a href="{LICENSE_FOLDER}/{escape(lic.file)}">'
+                    f"{escape(lic.file)}</a>: {escape(lic.covers)}</li>\n"
+                    for lic in licenses)
+    return f"<h2>Licences</h2>\n<ul>\n{items}</ul>\n"
+
+
 def render(model_identifier: str, element: str, n_elements: int,
-           variables: list) -> str:
+           variables: list, licenses=()) -> str:
     """The documentation page.
 
     Parameters
@@ -93,6 +103,9 @@ def render(model_identifier: str, element: str, n_elements: int,
         Number of elements.
     variables : list of Variable
         The variable table.
+    licenses : sequence of fmu_src.provenance.License
+        The licence texts the FMU carries in ``documentation/licenses/``; the page links
+        them in a "Licences" section.
     """
     kind = "planar (2D)" if element == "beam2d" else "spatial (3D cable)"
     body = _BODY.format(n=n_elements, kind=kind)
@@ -102,4 +115,4 @@ def render(model_identifier: str, element: str, n_elements: int,
             f"<p>FMI 2.0 co-simulation FMU built with PythonFMU by "
             f"<code>build_fmu.py</code>. Node indices are 1-based: <code>node[1]</code> is "
             f"the root, <code>node[{n_elements + 1}]</code> the tip. SI units.</p>"
-            f"{body}{_rows(variables)}\n</body></html>\n")
+            f"{body}{_rows(variables)}\n{_licenses(licenses)}</body></html>\n")

@@ -3,7 +3,8 @@
 pythonfmu 0.7 writes names, causalities and start values only.  :func:`finalize` adds
 what FMI 2.0 and its checkers expect: ``UnitDefinitions`` and a ``unit`` on every Real,
 ``min``/``max`` ranges, descriptions, a ``DefaultExperiment``, the co-simulation
-capabilities, and a complete ``ModelStructure``:
+capabilities, the ``version``, ``author``, ``copyright`` and ``license`` attributes
+(:mod:`fmu_src.provenance`), and a complete ``ModelStructure``:
 
 * ``Outputs`` with ``dependencies=""``: no direct feed-through.  Inputs act through the
   next ``doStep`` only; outputs read between steps never change when inputs are set.
@@ -17,6 +18,7 @@ from typing import Iterable
 
 from lxml import etree
 
+from .provenance import ATTRIBUTES
 from .variables import UNITS, Variable
 
 #: order of the optional children of fmiModelDescription (FMI 2.0 schema)
@@ -108,6 +110,8 @@ def finalize(xml: bytes, variables: Iterable[Variable], description: str,
     parser = etree.XMLParser(remove_blank_text=True)
     root = etree.fromstring(xml, parser)
     root.set("description", description)
+    for key, value in ATTRIBUTES.items():
+        root.set(key, value)
     cosim = root.find("CoSimulation")
     for key, value in _CAPABILITIES.items():
         cosim.set(key, value)
