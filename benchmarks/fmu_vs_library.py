@@ -21,11 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-
-import ancf_model as am  # noqa: E402
-import build_fmu  # noqa: E402
+import ancf_model as am
+import build_fmu
 
 STOP, INTERVAL, STEP = 1.0, 1e-3, 1e-4  # [s]
 PENDULUM = dict(length=1.2, area=0.0018, second_moment=1.215e-8, youngs_modulus=0.7e6,

@@ -33,20 +33,14 @@ Usage::
 import argparse
 import contextlib
 import io
-import os
 import statistics
-import sys
 import time
 import warnings
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.dirname(HERE))
-sys.path.insert(0, HERE)
-
-import ancf_model as am  # noqa: E402
-from exudyn_pendulum import (  # noqa: E402
+import ancf_model as am
+from exudyn_pendulum import (  # the sibling script (its folder is sys.path[0])
     AREA,
     DENSITY,
     GRAVITY,

@@ -8,16 +8,14 @@ writes the tip trajectory plot ``dist/tip_trajectory.png``.
 Run from the repository root: ``python examples/demo_fmu.py``.
 """
 import argparse
-import sys
 from pathlib import Path
 
+import numpy as np
+from fmpy import simulate_fmu
+
+from build_fmu import build
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-import numpy as np  # noqa: E402
-from fmpy import simulate_fmu  # noqa: E402
-
-from build_fmu import build  # noqa: E402
 
 
 def run(output: Path, stop_time: float = 1.0, plot: bool = True):

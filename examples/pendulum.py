@@ -4,15 +4,10 @@ Prints tip positions and the energy balance, writes ``pendulum.png``.
 Run: ``python examples/pendulum.py [--elements 16] [--dt 1e-4]``.
 """
 import argparse
-import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import ancf_model as am  # noqa: E402
+import ancf_model as am
 
 
 def run(n_elements: int = 16, dt: float = 1e-4, t_end: float = 1.0, plot=None):

@@ -30,11 +30,8 @@ REPO = TESTS.parent
 RESULT = "@@FMU-TEST-RESULT@@"
 _BUILT: dict = {}
 
-if "pytest" in sys.modules:  # the test process: fixtures, repository importable
+if "pytest" in sys.modules:  # the test process: fixtures (the project is installed)
     import pytest
-
-    if str(REPO) not in sys.path:
-        sys.path.insert(0, str(REPO))
 else:  # a subprocess of run_isolated: only the master below is needed
     pytest = None
 

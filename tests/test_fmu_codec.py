@@ -9,10 +9,9 @@ import math
 import numpy as np
 import pytest
 
-import fmu_helpers  # noqa: F401  (puts the repository on sys.path)
-from fmu_src.runtime import codec  # noqa: E402
-from fmu_src.runtime.beam import check_parameters  # noqa: E402
-from fmu_src.variables import variables  # noqa: E402
+from fmu_src.runtime import codec
+from fmu_src.runtime.beam import check_parameters
+from fmu_src.variables import variables
 
 MODEL = {"model_identifier": "AncfBeam2D", "element": "beam2d", "n_elements": 2}
 

@@ -7,9 +7,8 @@ through ``node[n+1].F_y`` comes to rest at ``ancf_model.solve_static``'s solutio
 import numpy as np
 import pytest
 
-from fmu_helpers import fmu2d, fmu3d, run_isolated  # noqa: F401  (repository on sys.path)
-
-import ancf_model as am  # noqa: E402
+import ancf_model as am
+from fmu_helpers import fmu2d, fmu3d, run_isolated  # noqa: F401
 
 SIMULATE = """
 from fmpy import simulate_fmu
