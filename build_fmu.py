@@ -2,10 +2,12 @@
 
 Usage::
 
-    python build_fmu.py [--element beam2d|beam3d] [--elements N] [--output DIR]
+    build_fmu [--element beam2d|beam3d] [--elements N] [--output DIR]
 
-prints the path of the FMU (``DIR/AncfBeam2D.fmu`` or ``DIR/AncfBeam3D.fmu``).  The same as
-a function: :func:`build`.
+(the console script of ``pip install .``; also ``python -m build_fmu`` or ``python
+build_fmu.py`` in a checkout) prints the path of the FMU (``DIR/AncfBeam2D.fmu`` or
+``DIR/AncfBeam3D.fmu``).  The same as a function: :func:`build`.  ``ancf_model`` and
+``fmu_src`` are found next to this file, in a checkout and in site-packages alike.
 
 What the build does on top of ``pythonfmu build``:
 
@@ -16,14 +18,18 @@ What the build does on top of ``pythonfmu build``:
   module by name, so two different FMUs must not share names;
 * ``resources/ancf_fmu.json`` carries the variable table (``fmu_src/variables.py``),
   ``resources/requirements.txt`` the Python requirements, ``documentation/index.html``
-  the documentation;
-* modelDescription.xml is completed with lxml (``fmu_src/model_description.py``).
+  the documentation and ``documentation/licenses/`` our licence and PythonFMU's
+  (``fmu_src/provenance.py``);
+* modelDescription.xml is completed with lxml (``fmu_src/model_description.py``),
+  including ``version`` (``ancf_model.__version__``), ``author``, ``copyright`` and
+  ``license`` (``fmu_src/provenance.py``).
 """
 from __future__ import annotations
 
 import argparse
 import hashlib
 import json
+import os
 import re
 import shutil
 import sys
@@ -34,7 +40,7 @@ from pathlib import Path
 import pythonfmu
 from pythonfmu.builder import FmuBuilder
 
-from fmu_src import documentation, model_description, pythonfmu_binary
+from fmu_src import documentation, model_description, provenance, pythonfmu_binary
 from fmu_src.variables import ELEMENTS, variables as variable_table
 
 HERE = Path(__file__).resolve().parent
@@ -106,8 +112,14 @@ def _stage(stage: Path, element: str, n_elements: int) -> dict:
     _copy_package(LIBRARY, project / package / "ancf_model", package)
     (project / CONFIG_NAME).write_text(json.dumps(config, indent=1), encoding="utf-8")
     shutil.copyfile(REQUIREMENTS, project / "requirements.txt")
+    licenses = provenance.licenses(HERE)
+    (stage / "doc" / provenance.LICENSE_FOLDER).mkdir()
+    for lic in licenses:
+        (stage / "doc" / provenance.LICENSE_FOLDER / lic.file).write_text(
+            lic.text, encoding="utf-8")
     (stage / "doc" / "index.html").write_text(
-        documentation.render(identifier, element, n_elements, table), encoding="utf-8")
+        documentation.render(identifier, element, n_elements, table, licenses),
+        encoding="utf-8")
     return {"script": script, "module": module, "package": package, "table": table,
             "identifier": identifier,
             "description": description,
@@ -181,14 +193,60 @@ def build(element: str = "beam2d", n_elements: int = 8, output="dist") -> Path:
     return target
 
 
+def _n_elements(text: str) -> int:
+    """``--elements``: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {value}")
+    return value
+
+
+def _output_dir(text: str) -> Path:
+    """``--output``: a directory, or a path where one can be created."""
+    path = Path(text)
+    existing = path
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        what = "is" if existing == path else f"is below {existing}, which is"
+        raise argparse.ArgumentTypeError(f"{text!r} {what} not a directory")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"{str(existing)!r} is not writable")
+    return path
+
+
 def main(argv=None) -> None:
-    """Command line entry point: build and print the FMU's path."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--element", choices=sorted(ELEMENTS), default="beam2d")
-    parser.add_argument("--elements", type=int, default=8, help="number of elements")
-    parser.add_argument("--output", default="dist", help="output directory")
+    """Command line entry point: build and print the FMU's path.
+
+    Mistakes (a bad option, an output that is a file or cannot be written) end with an
+    argparse message and exit code 2, without a traceback.
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--element", choices=sorted(ELEMENTS), default="beam2d",
+                        help="beam element (beam3d: spatial cable)")
+    parser.add_argument("--elements", type=_n_elements, default=8, metavar="N",
+                        help="number of elements (>= 1)")
+    parser.add_argument("--output", type=_output_dir, default="dist", metavar="DIR",
+                        help="output directory (created if needed)")
     args = parser.parse_args(argv)
-    print(build(args.element, args.elements, args.output))
+    try:  # what os.access cannot see (read-only or special file systems, root)
+        args.output.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=args.output):
+            pass
+    except OSError as exc:
+        parser.error(f"argument --output: cannot write to {str(args.output)!r}: "
+                     f"{exc.strerror or exc}")
+    try:
+        fmu = build(args.element, args.elements, args.output)
+    except ValueError as exc:
+        parser.error(str(exc))
+    except RuntimeError as exc:  # e.g. a bundled distribution without its licence
+        parser.exit(1, f"{parser.prog}: error: {exc}\n")
+    print(fmu)
 
 
 if __name__ == "__main__":
