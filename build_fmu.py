@@ -40,7 +40,8 @@ from pathlib import Path
 import pythonfmu
 from pythonfmu.builder import FmuBuilder
 
-from fmu_src import documentation, model_description, provenance, pythonfmu_binary
+from fmu_src import (documentation, model_description, native_binary, provenance,
+                     pythonfmu_binary)
 from fmu_src.variables import ELEMENTS, variables as variable_table
 
 HERE = Path(__file__).resolve().parent
@@ -51,6 +52,7 @@ LINUX_BINARY = (Path(pythonfmu.__file__).parent / "resources" / "binaries" / "li
                 / "libpythonfmu-export.so")
 REQUIREMENTS = HERE / "fmu_src" / "requirements.txt"
 CONFIG_NAME = "ancf_fmu.json"
+BINARIES = ("auto", "native", "pythonfmu")
 EXPERIMENT = {"startTime": 0.0, "stopTime": 1.0, "stepSize": 1e-3}
 _ABSOLUTE_FROM = re.compile(r"^(\s*)from\s+ancf_model(?=[\s.])", re.MULTILINE)
 _ABSOLUTE_IMPORT = re.compile(r"^\s*import\s+ancf_model\b", re.MULTILINE)
@@ -62,10 +64,10 @@ def _sources(root: Path) -> list:
                   and "__pycache__" not in p.parts)
 
 
-def _digest(element: str, n_elements: int) -> str:
+def _digest(element: str, n_elements: int, binary: str) -> str:
     """Hash of everything that ends up as code in the FMU, plus the build options."""
-    sha = hashlib.sha256(f"{element}:{n_elements}:{pythonfmu.__version__}".encode()
-                         + LINUX_BINARY.read_bytes())
+    sha = hashlib.sha256(f"{element}:{n_elements}:{pythonfmu.__version__}:{binary}".encode()
+                         + LINUX_BINARY.read_bytes() + native_binary.SOURCE.read_bytes())
     files = [("slave", SLAVE)] + [(f"runtime/{p.relative_to(RUNTIME)}", p)
                                   for p in _sources(RUNTIME)]
     files += [(f"ancf_model/{p.relative_to(LIBRARY)}", p) for p in _sources(LIBRARY)]
@@ -90,10 +92,10 @@ def _copy_package(source: Path, target: Path, package: str) -> None:
                         encoding="utf-8")
 
 
-def _stage(stage: Path, element: str, n_elements: int) -> dict:
+def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
     """Write the slave script, project files and documentation into ``stage``."""
     dim, identifier = ELEMENTS[element]
-    digest = _digest(element, n_elements)
+    digest = _digest(element, n_elements, binary)
     module, package = f"ancf_beam_{digest}", f"_ancf_fmu_{digest}"
     table = variable_table(element, n_elements)
     description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, nodal forces in, "
@@ -101,7 +103,9 @@ def _stage(stage: Path, element: str, n_elements: int) -> dict:
     config = {"format": "ancf-fmu-config", "version": 1, "model_identifier": identifier,
               "element": element, "dim": dim, "n_elements": n_elements,
               "package": package, "slave_module": module, "description": description,
-              "pystate_fix": pythonfmu_binary.pystate_fix(LINUX_BINARY),
+              "slave_class": "AncfBeamSlave", "binary": binary,
+              "pystate_fix": pythonfmu_binary.pystate_fix(LINUX_BINARY)
+              if binary == "pythonfmu" else None,
               "variables": [v.to_json() for v in table]}
     for sub in ("script", "project", "doc", "out"):
         (stage / sub).mkdir()
@@ -144,19 +148,31 @@ def _run_pythonfmu(staged: dict, stage: Path) -> Path:
                 del sys.modules[name]
 
 
-def _rewrite(built: Path, target: Path, xml: bytes) -> None:
-    """Copy the FMU with a new modelDescription.xml (compressed)."""
+def _rewrite(built: Path, target: Path, replace: dict) -> None:
+    """Copy the FMU, with the members named in ``replace`` (name -> bytes) replaced."""
     tmp = target.with_name(target.name + ".part")
     with zipfile.ZipFile(built) as src, \
             zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as dst:
         for info in src.infolist():
-            if info.filename != "modelDescription.xml":
+            if info.filename not in replace:
                 dst.writestr(info.filename, src.read(info))
-        dst.writestr("modelDescription.xml", xml)
+        for name, data in replace.items():
+            dst.writestr(name, data)
     tmp.replace(target)
 
 
-def build(element: str = "beam2d", n_elements: int = 8, output="dist") -> Path:
+def _binary_kind(binary: str) -> str:
+    """``"native"`` or ``"pythonfmu"`` for the ``binary`` argument of :func:`build`."""
+    if binary not in BINARIES:
+        raise ValueError(f"binary must be one of {BINARIES}, got {binary!r}")
+    if binary != "auto":
+        return binary
+    native = sys.platform.startswith("linux") and native_binary.compiler() is not None
+    return "native" if native else "pythonfmu"
+
+
+def build(element: str = "beam2d", n_elements: int = 8, output="dist",
+          binary: str = "auto") -> Path:
     """Build the FMU.
 
     Parameters
@@ -168,6 +184,12 @@ def build(element: str = "beam2d", n_elements: int = 8, output="dist") -> Path:
     output : str or Path
         Output directory (created if needed); an FMU of the same model identifier
         already there is replaced.
+    binary : {"auto", "native", "pythonfmu"}
+        The linux64 binary: ``"native"`` compiles the project's own
+        (``fmu_src/native/ancf_fmi2.c``, needs a C compiler), ``"pythonfmu"`` ships
+        PythonFMU 0.7's with the project's work-arounds (only for the exact build of
+        it whose sha256 is known); ``"auto"``: native where a compiler exists.  The
+        win64 binary is PythonFMU's in both cases.
 
     Returns
     -------
@@ -178,18 +200,23 @@ def build(element: str = "beam2d", n_elements: int = 8, output="dist") -> Path:
         raise ValueError(f"element must be one of {sorted(ELEMENTS)}, got {element!r}")
     if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
         raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
+    kind = _binary_kind(binary)
     output = Path(output)
     output.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="ancf_fmu_build_") as tmp:
         stage = Path(tmp)
-        staged = _stage(stage, element, n_elements)
+        staged = _stage(stage, element, n_elements, kind)
+        replace = {}
+        if kind == "native":
+            so = native_binary.compile_binary(stage / "native.so")
+            replace[f"binaries/linux64/{staged['identifier']}.so"] = so.read_bytes()
         built = _run_pythonfmu(staged, stage)
         with zipfile.ZipFile(built) as fmu:
             xml = fmu.read("modelDescription.xml")
         xml = model_description.finalize(xml, staged["table"], staged["description"],
                                          EXPERIMENT)
         target = output / f"{staged['identifier']}.fmu"
-        _rewrite(built, target, xml)
+        _rewrite(built, target, dict(replace, **{"modelDescription.xml": xml}))
     return target
 
 
@@ -230,6 +257,10 @@ def main(argv=None) -> None:
                         help="beam element (beam3d: spatial cable)")
     parser.add_argument("--elements", type=_n_elements, default=8, metavar="N",
                         help="number of elements (>= 1)")
+    parser.add_argument("--binary", choices=BINARIES, default="auto",
+                        help="linux64 binary: the project's own (native, compiled with "
+                             "the system C compiler), PythonFMU 0.7's, or native where "
+                             "a compiler exists")
     parser.add_argument("--output", type=_output_dir, default="dist", metavar="DIR",
                         help="output directory (created if needed)")
     args = parser.parse_args(argv)
@@ -241,7 +272,7 @@ def main(argv=None) -> None:
         parser.error(f"argument --output: cannot write to {str(args.output)!r}: "
                      f"{exc.strerror or exc}")
     try:
-        fmu = build(args.element, args.elements, args.output)
+        fmu = build(args.element, args.elements, args.output, args.binary)
     except ValueError as exc:
         parser.error(str(exc))
     except RuntimeError as exc:  # e.g. a bundled distribution without its licence

@@ -14,8 +14,9 @@ from __future__ import annotations
 import hashlib
 import struct
 from pathlib import Path
-from typing import Optional
 
+#: sha256 of the one binary the work-arounds were analysed on (PythonFMU 0.7.0, linux64)
+KNOWN_SHA256 = "4be156a552c16f30eb4395805c59855d8d4086056d0f165442565f6c5fbac0c9"
 #: mangled name of the static ``(anonymous namespace)::pyState``
 PYSTATE_SYMBOL = "_ZN12_GLOBAL__N_17pyStateE"
 _PT_LOAD = 1
@@ -55,8 +56,16 @@ def _symbol(data: bytes, name: str) -> Optional[tuple]:
     return None
 
 
-def pystate_fix(library: Path) -> Optional[dict]:
-    """What ``runtime/pythonfmu_fix.py`` needs for this binary, or None if not applicable.
+class UnknownBinary(RuntimeError):
+    """PythonFMU's linux64 binary is not the build the work-arounds were made for."""
+
+
+def pystate_fix(library: Path) -> dict:
+    """What ``runtime/pythonfmu_fix.py`` needs for this binary.
+
+    The work-arounds (this one and the slave's ``_outlive_release``) patch memory and
+    reference counts of one specific build; they are applied only to the binary whose
+    sha256 is :data:`KNOWN_SHA256`.
 
     Parameters
     ----------
@@ -65,15 +74,24 @@ def pystate_fix(library: Path) -> Optional[dict]:
 
     Returns
     -------
-    dict or None
-        ``{"offset": address of pyState relative to the load base, "sha256": ...}``; None
-        if the file is not a little-endian ELF64 with the symbol (e.g. a fixed pythonfmu),
-        or if its first segment is not mapped from offset 0 at address 0.
+    dict
+        ``{"offset": address of pyState relative to the load base, "sha256": ...}``.
+
+    Raises
+    ------
+    UnknownBinary
+        If the binary's sha256 is not the known one (another PythonFMU build), or its
+        layout is not the analysed one.
     """
     data = Path(library).read_bytes()
-    if data[:4] != b"\x7fELF" or data[4] != 2 or data[5] != 1:
-        return None
+    digest = hashlib.sha256(data).hexdigest()
+    if digest != KNOWN_SHA256:
+        raise UnknownBinary(
+            f"{library} (sha256 {digest}) is not the PythonFMU 0.7.0 linux64 binary "
+            f"(sha256 {KNOWN_SHA256}) whose defects this project works around; build "
+            "with binary='native' (needs a C compiler) or install pythonfmu 0.7.0")
     symbol = _symbol(data, PYSTATE_SYMBOL)
     if symbol is None or symbol[1] != 16 or _first_load(data) != (0, 0):
-        return None
-    return {"offset": symbol[0], "sha256": hashlib.sha256(data).hexdigest()}
+        raise UnknownBinary(f"{library}: the static pyState is not where the analysis "
+                            "found it")
+    return {"offset": symbol[0], "sha256": digest}

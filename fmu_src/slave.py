@@ -4,31 +4,44 @@ The variables come from ``ancf_fmu.json`` in the FMU's resources (written by
 ``build_fmu.py`` from ``fmu_src/variables.py``); the physics is the bundled ``ancf_model``
 (``GeneralizedAlpha.step_to``), reached through the bundled runtime package.
 
-Written around these properties of pythonfmu 0.7 (see ``fmu_src/README_SECTION.md``):
+Two binaries drive it (README, "The FMU"): the project's own (``fmu_src/native``, through
+``runtime/bridge.py``; it passes ``ancf_native=True``; an exception is fmi2Error, states
+are checked at fmi2DeSerializeFMUstate) and PythonFMU 0.7's (win64; linux64 without a C
+compiler), which re-executes this module on every instantiation (the module name is
+build-unique, the module-level code imports only), turns an exception into fmi2Fatal
+without its text (every entry point logs it, ``_guarded``), releases objects twice after
+it (``_outlive_release``) and deserializes without an instance (the bytes are only
+wrapped, ``fmi2SetFMUstate`` checks them).
 
-* The binary imports this file by module name and re-executes it on every instantiation in
-  the globals of the first module of that name, then uses that module's class.  The build
-  gives every FMU a unique module name, and the module-level code is imports only.
-* The bundled runtime and library live in a package with a build-unique name, imported
-  explicitly from this instance's resources directory.
-* A Python exception becomes fmi2Fatal and pythonfmu drops its text, so every entry point
-  logs the reason itself before re-raising (``_guarded``).  Refused steps return False,
-  which is fmi2Discard.
-* ``_fmu_state_to_bytes`` / ``_fmu_state_from_bytes`` are called on the class, without an
-  instance to log through, so deserialization only wraps the bytes; they are parsed and
-  checked (and refused with a message) in ``fmi2SetFMUstate``.
+The bundled runtime and library live in a package with a build-unique name, imported
+explicitly from this instance's resources directory.  Log records of the bundled library
+(Python ``logging``) go to the FMI logger of the instance whose call emitted them.
 """
-import ctypes
 import importlib
 import importlib.util
 import json
+import logging
 import math
-import os
 import sys
+import threading
 from pathlib import Path
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
+
+_ACTIVE = threading.local()  # the slave whose entry point runs on this thread
+_LEVELS = ((logging.ERROR, Fmi2Status.error), (logging.WARNING, Fmi2Status.warning))
+
+
+class _FmiLogHandler(logging.Handler):
+    """Route the bundled library's log records to the active instance's FMI log."""
+
+    def emit(self, record):
+        slave = getattr(_ACTIVE, "slave", None)
+        if slave is not None:
+            status = next((s for level, s in _LEVELS if record.levelno >= level),
+                          Fmi2Status.ok)
+            slave.log(f"{record.name}: {record.getMessage()}", status)
 
 
 class AncfBeamSlave(Fmi2Slave):
@@ -41,7 +54,12 @@ class AncfBeamSlave(Fmi2Slave):
     TIME_RTOL = 1e-9
 
     def __init__(self, **kwargs):
+        native = bool(kwargs.pop("ancf_native", False))
         super().__init__(**kwargs)
+        self._native = native
+        self._guarded("fmi2Instantiate", self._setup)
+
+    def _setup(self):
         config = self._read_config(self.resources)
         self._config = config
         self.modelName = config["model_identifier"]
@@ -55,10 +73,13 @@ class AncfBeamSlave(Fmi2Slave):
         self._runtime = None
         self._preview = None
         self._modules = None
+        self._bundled = {}
         self._pystate = None  # outcome of the pythonfmu work-around, for debugging
+        self._refused, self._repeated_refusal = None, False  # see terminated()
         for spec in config["variables"]:
             self._register(spec)
-        self._fix_pythonfmu()
+        if not self._native:
+            self._fix_pythonfmu()
 
     # ----------------------------------------------------------------- set-up helpers
     @classmethod
@@ -96,27 +117,17 @@ class AncfBeamSlave(Fmi2Slave):
             description=spec["description"], getter=getter, setter=setter))
 
     def _fix_pythonfmu(self):
-        """Work around the pythonfmu 0.7 binary's unload bugs (Linux; a no-op at build
-        time, where the binary is not loaded).
+        """PythonFMU 0.7's unload bugs (Linux; nothing at build time, where the binary is
+        not loaded): see the bundle's ``pythonfmu_fix.apply``."""
+        self._pystate = self._module("pythonfmu_fix").apply(self.resources, self._config)
 
-        * Its interpreter-guard thread may still be running the library's code when a
-          host unloads the library right after a short-lived instance (seen as a
-          segfault in that thread after a refused initialization, under load).  The
-          library is therefore marked ``RTLD_NODELETE``: it stays mapped until exit.
-        * At exit it releases a static ``shared_ptr`` twice (see ``pythonfmu_fix``).
-        """
-        fix = self._config.get("pystate_fix")
-        library = (Path(self.resources).parent / "binaries" / "linux64"
-                   / f"{self._config['model_identifier']}.so")
-        if fix is None or not sys.platform.startswith("linux") or not library.is_file():
-            return
-        try:  # pin the already loaded library (RTLD_NOLOAD: never loads a new copy)
-            ctypes.CDLL(str(library), mode=os.RTLD_NOW | os.RTLD_NOLOAD | os.RTLD_NODELETE)
-        except OSError:
-            pass  # not loaded under this path: nothing to pin
-        package = self._bundle()
-        module = importlib.import_module(f"{package.__name__}.pythonfmu_fix")
-        self._pystate = module.balance_pystate(str(library), fix["offset"])
+    def _module(self, name):
+        """Module ``name`` of this FMU's bundle (imported once per instance)."""
+        module = self._bundled.get(name)
+        if module is None:
+            module = importlib.import_module(f"{self._bundle().__name__}.{name}")
+            self._bundled[name] = module
+        return module
 
     def _libraries(self):
         """(runtime.beam, runtime.codec, ancf_model) of this FMU's bundle, imported once."""
@@ -125,14 +136,19 @@ class AncfBeamSlave(Fmi2Slave):
             beam = importlib.import_module(f"{name}.beam")
             codec = importlib.import_module(f"{name}.codec")
             self._modules = (beam, codec, beam.import_library(name))
+            library_log = logging.getLogger(self._modules[2].__name__)
+            if not any(isinstance(h, _FmiLogHandler) for h in library_log.handlers):
+                library_log.addHandler(_FmiLogHandler())
+            library_log.propagate = False  # never the host's stderr
         return self._modules
 
     def _bundle(self):
         """The bundle package, imported from this instance's resources directory.
 
         If an instance of the same FMU (same name, same content) imported it before, that
-        module is reused; this directory is added to its search path in case the first
-        one's directory was deleted since (hosts extract an FMU per simulation).
+        module is reused; if the directory it came from was deleted since (hosts extract
+        an FMU per simulation), its search path becomes this directory (replaced, not
+        appended: the path must not grow with every instantiation).
         """
         name = self._config["package"]
         path = Path(self.resources) / name
@@ -147,8 +163,8 @@ class AncfBeamSlave(Fmi2Slave):
             except BaseException:
                 sys.modules.pop(name, None)
                 raise
-        elif str(path) not in package.__path__:
-            package.__path__.append(str(path))
+        elif not all(Path(p).is_dir() for p in package.__path__):
+            package.__path__[:] = [str(path)]
         return package
 
     def _new_runtime(self, parameters, inputs, start_time):
@@ -160,34 +176,35 @@ class AncfBeamSlave(Fmi2Slave):
         return {k: self._config[k] for k in ("model_identifier", "element", "n_elements")}
 
     def _guarded(self, where, function, *args):
-        """Call ``function``; on an exception log it (pythonfmu drops the text), re-raise."""
+        """Call ``function``; on an exception log it, then re-raise.
+
+        A ``ValueError`` is a refusal (bad input: fmi2Error), anything else a failure of
+        the FMU (logged as fmi2Fatal under PythonFMU's binary, which turns every
+        exception into fmi2Fatal, as fmi2Error under the native one, which reports
+        fmi2Error: the instance can still be reset or freed).  Library log records
+        emitted meanwhile go to this instance.
+        """
+        previous, _ACTIVE.slave = getattr(_ACTIVE, "slave", None), self
         try:
             return function(*args)
         except ValueError as exc:
             self.log(f"{where} refused: {exc}", Fmi2Status.error)
-            self._outlive_release()
+            self._outlive_release(where)
             raise
         except Exception as exc:
-            self.log(f"{where} failed: {type(exc).__name__}: {exc}", Fmi2Status.fatal)
-            self._outlive_release()
+            status = Fmi2Status.error if self._native else Fmi2Status.fatal
+            self.log(f"{where} failed: {type(exc).__name__}: {exc}", status)
+            self._outlive_release(where)
             raise
+        finally:
+            _ACTIVE.slave = previous
 
-    def _outlive_release(self):
-        """Survive pythonfmu's handling of the exception about to propagate.
-
-        On a Python exception the pythonfmu 0.7 binary releases its references to the
-        instance, its log queue and the class, and releases them again in
-        fmi2FreeInstance (and the first two in fmi2Reset): without one extra reference
-        per extra release the host crashes.  The leak (this instance) happens only after
-        an fmi2Fatal.
-        """
-        try:
-            incref = ctypes.pythonapi.Py_IncRef
-        except AttributeError:  # libpython not visible to ctypes: nothing we can do
-            return
-        for obj, extra in ((self, 2), (self.log_queue, 2), (type(self), 1)):
-            for _ in range(extra):
-                incref(ctypes.py_object(obj))
+    def _outlive_release(self, where):
+        """PythonFMU releases objects twice after an exception (``pythonfmu_fix``);
+        nothing to do under the native binary or for a failed constructor (the binary
+        holds no instance yet)."""
+        if not self._native and where != "fmi2Instantiate":
+            self._module("pythonfmu_fix").outlive_release(self)
 
     # ---------------------------------------------------------------- variable access
     def _set_parameter(self, name, value):
@@ -217,38 +234,64 @@ class AncfBeamSlave(Fmi2Slave):
         return self._preview
 
     # ------------------------------------------------------------------ FMI functions
+    def _variables(self, vrs, kind, setting):
+        return self._module("access").variables(self.vars, vrs, kind, setting,
+                                                self.modelName)
+
+    def _get(self, vrs, kind, cast):
+        return [cast(var.getter()) for var in self._variables(vrs, kind, False)]
+
+    def _set(self, vrs, values, kind, cast):
+        if len(values) != len(vrs):
+            raise ValueError(f"{len(vrs)} value references but {len(values)} values")
+        for var, value in zip(self._variables(vrs, kind, True), values):
+            var.setter(cast(value))
+
     def get_real(self, vrs):
-        return self._guarded("fmi2GetReal", super().get_real, vrs)
+        return self._guarded("fmi2GetReal", self._get, vrs, "Real", float)
 
     def get_integer(self, vrs):
-        return self._guarded("fmi2GetInteger", super().get_integer, vrs)
+        return self._guarded("fmi2GetInteger", self._get, vrs, "Integer", int)
 
     def get_boolean(self, vrs):
-        return self._guarded("fmi2GetBoolean", super().get_boolean, vrs)
+        return self._guarded("fmi2GetBoolean", self._get, vrs, "Boolean", bool)
 
     def get_string(self, vrs):
-        return self._guarded("fmi2GetString", super().get_string, vrs)
+        return self._guarded("fmi2GetString", self._get, vrs, "String", str)
 
     def set_real(self, vrs, values):
-        self._guarded("fmi2SetReal", super().set_real, vrs, values)
+        self._guarded("fmi2SetReal", self._set, vrs, values, "Real", float)
 
     def set_integer(self, vrs, values):
-        self._guarded("fmi2SetInteger", super().set_integer, vrs, values)
+        self._guarded("fmi2SetInteger", self._set, vrs, values, "Integer", int)
 
     def set_boolean(self, vrs, values):
-        self._guarded("fmi2SetBoolean", super().set_boolean, vrs, values)
+        self._guarded("fmi2SetBoolean", self._set, vrs, values, "Boolean", bool)
 
     def set_string(self, vrs, values):
-        self._guarded("fmi2SetString", super().set_string, vrs, values)
+        self._guarded("fmi2SetString", self._set, vrs, values, "String", str)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time)
         self._preview = None
 
+    def enter_initialization_mode(self):
+        self._guarded("fmi2EnterInitializationMode", self._not_initialized)
+
+    def _not_initialized(self):
+        if self._initialized:
+            raise ValueError(f"the FMU is already initialized (at t = "
+                             f"{self._runtime.time!r} s); call fmi2Reset to start again")
+
     def exit_initialization_mode(self):
-        self._guarded("exitInitializationMode", self._initialize)
+        self._guarded("fmi2ExitInitializationMode", self._initialize)
+
+    def current_time(self):
+        """The FMU's time [s]: of its state once initialized, else the start time."""
+        return self._runtime.time if self._initialized else self._start_time
 
     def _initialize(self):
+        self._not_initialized()
         beam, _, _ = self._libraries()
         problems = beam.check_parameters(self._param_specs, self._params)
         if problems:
@@ -256,9 +299,32 @@ class AncfBeamSlave(Fmi2Slave):
         self._runtime = self._new_runtime(self._params, self._inputs, self._start_time)
         self._initialized = True
         self._preview = None
+        self.log(f"initialized: {self._config['element']}, {self._config['n_elements']} "
+                 f"elements, t = {self._start_time!r} s, internal step <= "
+                 f"{self._params['max_internal_step']!r} s", Fmi2Status.ok)
 
     def do_step(self, current_time, step_size):
-        return self._guarded("doStep", self._step, current_time, step_size)
+        ok = self._guarded("doStep", self._step, current_time, step_size)
+        request = None if ok else self._request(current_time, step_size)
+        self._repeated_refusal = request is not None and request == self._refused
+        self._refused = request
+        return ok
+
+    def _request(self, current_time, step_size):
+        """What decides a doStep's outcome: arguments, inputs, parameters and state."""
+        state = None if self._runtime is None else self._libraries()[1].Snapshot(
+            {}, {}, self._runtime.get_state()[0]).to_bytes()
+        return (current_time, step_size, tuple(self._inputs), state)
+
+    def terminated(self):
+        """fmi2Terminated: True only after a refused doStep was repeated unchanged.
+
+        A refused step leaves the state as it was, so the FMU can always go on when the
+        master changes something (a smaller step, other inputs, another state).  The
+        exact same request is refused again (the FMU is deterministic): a master that
+        repeats it (fmpy's ``simulate_fmu`` does) is told to stop instead of looping.
+        """
+        return self._repeated_refusal
 
     def _refuse(self, message):
         self.log(f"doStep refused: {message}", Fmi2Status.discard)
@@ -268,21 +334,15 @@ class AncfBeamSlave(Fmi2Slave):
         if not self._initialized:
             return self._refuse("the FMU is not initialized (call "
                                 "fmi2ExitInitializationMode first)")
-        t_now = self._runtime.time
-        if not (math.isfinite(step_size) and step_size > 0.0):
-            return self._refuse(f"communicationStepSize = {step_size!r} s; it must be > 0")
-        tolerance = self.TIME_RTOL * max(abs(t_now), step_size)
-        if not (abs(current_time - t_now) <= tolerance):
-            return self._refuse(
-                f"currentCommunicationPoint = {current_time!r} s is not the FMU's current "
-                f"time {t_now!r} s (use fmi2SetFMUstate to go back)")
-        t_end = current_time + step_size
-        if not t_end > t_now:
-            return self._refuse(f"the step ends at {t_end!r} s, not after {t_now!r} s")
-        for name, value in zip(self._input_names, self._inputs):
-            if not math.isfinite(value):
-                return self._refuse(f"input {name} = {value!r} N is not finite; the state "
-                                    "is unchanged, set a finite value and step again")
+        t_now, t_end = self._runtime.time, current_time + step_size
+        problem = self._module("access").step_problem(
+            t_now, current_time, step_size, dict(zip(self._input_names, self._inputs)),
+            self.TIME_RTOL)
+        if problem is not None:
+            return self._refuse(problem)
+        problem = self._runtime.check_step(t_end, step_size)  # step count, shortest step
+        if problem is not None:
+            return self._refuse(f"{problem}; the state is unchanged at t = {t_now!r} s")
         ok, message = self._runtime.advance(t_end, self._inputs)
         if not ok:
             return self._refuse(f"the step from t = {t_now!r} s to {t_end!r} s failed "
@@ -307,32 +367,15 @@ class AncfBeamSlave(Fmi2Slave):
         self._guarded("fmi2SetFMUstate", self._restore, state)
 
     def _restore(self, state):
-        beam, codec, _ = self._libraries()
+        _, codec, _ = self._libraries()
         if isinstance(state, dict) and set(state) == {"serialized"}:
-            snapshot = codec.decode(state["serialized"])
+            snapshot = self._decode_state(state["serialized"])
         elif isinstance(state, codec.Snapshot):
             snapshot = state.copy()
         else:
             raise ValueError(f"{type(state).__name__} is not a state of this FMU")
-        if snapshot.model != self._identity():
-            raise ValueError(f"the state was made by another FMU ({snapshot.model}); "
-                             f"this FMU is {self._identity()}")
+        params, runtime = self._checked_state(snapshot, self._runtime)
         slave = snapshot.slave
-        params = self._checked_parameters(beam, slave["parameters"])
-        if len(slave["inputs"]) != len(self._inputs):
-            raise ValueError(f"the state has {len(slave['inputs'])} inputs, this FMU "
-                             f"{len(self._inputs)}")
-        if slave["initialized"] != (snapshot.integrator is not None):
-            raise ValueError("the state is inconsistent: initialized without integrator "
-                             "state or the other way round")
-        runtime = None
-        if snapshot.integrator is not None:
-            if slave["applied"] is None:
-                raise ValueError("the state has an integrator state but no applied forces")
-            runtime = self._runtime
-            if runtime is None or runtime.parameters != params:
-                runtime = self._new_runtime(params, slave["applied"], slave["start_time"])
-            runtime.set_state(snapshot.integrator, slave["applied"])
         self._params = params
         self._inputs = [float(x) for x in slave["inputs"]]
         self._start_time = float(slave["start_time"])
@@ -340,16 +383,32 @@ class AncfBeamSlave(Fmi2Slave):
         self._runtime = runtime
         self._preview = None
 
-    def _checked_parameters(self, beam, params):
-        if set(params) != set(self._params):
-            raise ValueError("the state's parameters are not this FMU's parameters")
-        for spec in self._param_specs:
-            if spec["type"] == "Integer" and type(params[spec["name"]]) is not int:
-                raise ValueError(f"parameter {spec['name']} in the state is not an integer")
-        problems = beam.check_parameters(self._param_specs, params)
-        if problems:
-            raise ValueError("; ".join(problems))
-        return dict(params)
+    def _checked_state(self, snapshot, runtime):
+        """``(parameters, runtime)`` for the snapshot (see ``runtime.states.checked``)."""
+        return self._module("states").checked(
+            snapshot, identity=self._identity(), specs=self._param_specs,
+            n_inputs=len(self._inputs), runtime=runtime, new_runtime=self._new_runtime)
+
+    def state_limit(self):
+        """Largest serialized state this FMU can produce [bytes] (refused above it)."""
+        beam, _, _ = self._libraries()
+        return beam.max_state_bytes(self._config["element"], self._config["n_elements"],
+                                    self._params)
+
+    def decode_state(self, size, read):
+        """fmi2DeSerializeFMUstate under the native binary: ``size`` bytes that ``read()``
+        returns are checked now (refused: fmi2Error with the reason; an oversized blob
+        before it is read); returns the snapshot."""
+        return self._guarded("fmi2DeSerializeFMUstate", self._checked_bytes, size, read)
+
+    def _decode_state(self, data):
+        return self._libraries()[1].decode(data, self.state_limit())
+
+    def _checked_bytes(self, size, read):
+        self._libraries()[1].check_size(size, self.state_limit())
+        snapshot = self._decode_state(read())
+        self._checked_state(snapshot, None)  # a scratch runtime: this one is untouched
+        return snapshot
 
     @staticmethod
     def _fmu_state_to_bytes(state):

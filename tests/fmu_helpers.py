@@ -37,14 +37,15 @@ else:  # a subprocess of run_isolated: only the master below is needed
 
 
 # ------------------------------------------------------------------ test process side
-def built_fmu(tmp_path_factory, element: str = "beam2d", n_elements: int = 8) -> Path:
+def built_fmu(tmp_path_factory, element: str = "beam2d", n_elements: int = 8,
+              binary: str = "native") -> Path:
     """Build (once per session) and return the FMU for this configuration."""
-    key = (element, n_elements)
+    key = (element, n_elements, binary)
     if key not in _BUILT:
         import build_fmu
 
-        out = tmp_path_factory.mktemp(f"fmu_{element}_{n_elements}")
-        _BUILT[key] = build_fmu.build(element, n_elements, out)
+        out = tmp_path_factory.mktemp(f"fmu_{element}_{n_elements}_{binary}")
+        _BUILT[key] = build_fmu.build(element, n_elements, out, binary=binary)
     return _BUILT[key]
 
 
@@ -58,6 +59,11 @@ if pytest is not None:
     def fmu2d_16(tmp_path_factory):
         """beam2d, 16 elements (a second, different FMU)."""
         return built_fmu(tmp_path_factory, "beam2d", 16)
+
+    @pytest.fixture(scope="session")
+    def fmu2d_pythonfmu(tmp_path_factory):
+        """The default FMU with PythonFMU 0.7's linux64 binary (the fallback)."""
+        return built_fmu(tmp_path_factory, "beam2d", 8, "pythonfmu")
 
     @pytest.fixture(scope="session")
     def fmu3d(tmp_path_factory):
@@ -132,7 +138,8 @@ class Fmu:
         Extracted FMU to reuse (default: extract into a new temporary directory).
     """
 
-    def __init__(self, path, name: str = "instance", unzipdir=None):
+    def __init__(self, path, name: str = "instance", unzipdir=None,
+                 logging_on: bool = True):
         from fmpy import extract, read_model_description
         from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions,
                                fmi2CallbackLoggerTYPE)
@@ -148,13 +155,13 @@ class Fmu:
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                                modelIdentifier=self.md.coSimulation.modelIdentifier,
                                instanceName=name)
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
 
     def _log(self, env, name, status, category, message):
         self.messages.append([int(status), (category or b"").decode(), message.decode()])
 
     def call(self, method: str, *args) -> int:
-        """Call an FMU method; return the FMI status (0 OK, 2 discard, 4 fatal)."""
+        """Call an FMU method; return the FMI status (0 OK, 2 discard, 3 error, 4 fatal)."""
         from fmpy.fmi1 import FMICallException
 
         try:

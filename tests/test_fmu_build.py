@@ -9,7 +9,7 @@ import zipfile
 import pytest
 from lxml import etree
 
-from fmu_helpers import REPO, fmu2d, fmu2d_16, fmu3d  # noqa: F401
+from fmu_helpers import REPO, fmu2d, fmu2d_16, fmu2d_pythonfmu, fmu3d  # noqa: F401
 
 #: the parameter table of the issue: name -> (unit, default)
 DEFAULTS_2D = {
@@ -30,7 +30,7 @@ def _scalars(root):
     return {sv.get("name"): sv for sv in root.iter("ScalarVariable")}
 
 
-@pytest.mark.parametrize("name", ["fmu2d", "fmu3d", "fmu2d_16"])
+@pytest.mark.parametrize("name", ["fmu2d", "fmu3d", "fmu2d_16", "fmu2d_pythonfmu"])
 def test_validate_fmu_finds_no_problems(name, request):
     from fmpy.validation import validate_fmu
 
@@ -156,19 +156,54 @@ def test_bundle_contents(fmu2d, fmu2d_16):
     assert other != module  # two FMUs never share a slave module name
 
 
-def test_pythonfmu_binary_facts_are_recorded(fmu2d):
+def test_pythonfmu_binary_facts_are_recorded(fmu2d_pythonfmu):
     """The unload work-around needs the address of the binary's static ``pyState``."""
+    import hashlib
     import json
 
-    from fmu_src.pythonfmu_binary import pystate_fix
+    from fmu_src.pythonfmu_binary import KNOWN_SHA256
 
-    with zipfile.ZipFile(fmu2d) as fmu:
+    with zipfile.ZipFile(fmu2d_pythonfmu) as fmu:
         config = json.loads(fmu.read("resources/ancf_fmu.json"))
         binary = fmu.read("binaries/linux64/AncfBeam2D.so")
     fix = config["pystate_fix"]
-    assert fix is not None and fix["offset"] > 0
-    assert fix["sha256"] == __import__("hashlib").sha256(binary).hexdigest()
-    assert pystate_fix(REPO / "build_fmu.py") is None  # not an ELF file
+    assert config["binary"] == "pythonfmu" and fix["offset"] > 0
+    assert fix["sha256"] == hashlib.sha256(binary).hexdigest() == KNOWN_SHA256
+
+
+def test_pythonfmu_patches_refuse_an_unknown_binary(tmp_path, monkeypatch):
+    """The work-arounds patch one known build: any other binary stops the build."""
+    import build_fmu
+    from fmu_src.pythonfmu_binary import UnknownBinary, pystate_fix
+
+    other = tmp_path / "libpythonfmu-export.so"
+    data = bytearray(build_fmu.LINUX_BINARY.read_bytes())
+    data[-1] ^= 1  # one bit differs: a different build for all the patches know
+    other.write_bytes(bytes(data))
+    with pytest.raises(UnknownBinary, match="sha256"):
+        pystate_fix(other)
+    monkeypatch.setattr(build_fmu, "LINUX_BINARY", other)
+    with pytest.raises(UnknownBinary, match="binary='native'"):
+        build_fmu.build(output=tmp_path / "out", binary="pythonfmu")
+
+
+def test_native_binary_exports_the_fmi2_co_simulation_api(fmu2d, tmp_path):
+    """The default linux64 binary is the project's own: every FMI 2.0 CS function, no
+    libpython dependency (it uses the host's interpreter), no PythonFMU patches."""
+    import ctypes
+    import json
+
+    from fmu_src.native_binary import EXPORTS
+
+    with zipfile.ZipFile(fmu2d) as fmu:
+        config = json.loads(fmu.read("resources/ancf_fmu.json"))
+        (tmp_path / "b.so").write_bytes(fmu.read("binaries/linux64/AncfBeam2D.so"))
+    assert config["binary"] == "native" and config["pystate_fix"] is None
+    library = ctypes.CDLL(str(tmp_path / "b.so"))
+    assert all(hasattr(library, name) for name in EXPORTS)
+    needed = subprocess.run(["readelf", "-d", str(tmp_path / "b.so")], capture_output=True,
+                            text=True, check=True).stdout
+    assert "libpython" not in needed
 
 
 def test_build_is_deterministic_in_its_names(fmu2d, tmp_path_factory):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from fmu_helpers import REPO, fmu2d, fmu2d_16, run_isolated  # noqa: F401
+from fmu_helpers import REPO, fmu2d, fmu2d_16, fmu2d_pythonfmu, run_isolated  # noqa: F401
 
 DT = 1e-3  # communication step [s]
 N_STEPS = 40
@@ -128,21 +128,28 @@ def _libpython():
 @pytest.mark.skipif(not sys.platform.startswith("linux") or shutil.which("cc") is None
                     or _libpython() is None,
                     reason="needs Linux, a C compiler and a shared libpython")
-def test_non_python_host(fmu2d, tmp_path):
-    """The C host of fmu_src/examples with the environment the README documents."""
+@pytest.mark.parametrize("binary, preload", [
+    ("native", True),       # the README's environment
+    ("native", False),      # the native binary loads libpython itself (build-time hint)
+    ("pythonfmu", True),    # PythonFMU's binary needs the preloaded interpreter
+])
+def test_non_python_host(binary, preload, tmp_path, request):
+    """The C host of fmu_src/examples gives fmpy's numbers, bit for bit."""
     import fmpy
 
+    fmu = request.getfixturevalue("fmu2d" if binary == "native" else "fmu2d_pythonfmu")
     host = tmp_path / "c_host"
     headers = Path(fmpy.__file__).parent / "c-code"
     subprocess.run(["cc", "-O1", f"-I{headers}", "-o", str(host),
                     str(REPO / "fmu_src" / "examples" / "c_host.c"), "-ldl"],
                    check=True, timeout=120)
     unzipped = tmp_path / "fmu"
-    shutil.unpack_archive(fmu2d, unzipped, "zip")
-    reference = run_isolated(C_HOST_FMPY, fmu=str(fmu2d), dt=DT, n=20)
-    site = sysconfig.get_paths()["purelib"]
-    env = {"PATH": os.environ.get("PATH", ""), "LD_PRELOAD": str(_libpython()),
-           "PYTHONHOME": sys.base_prefix, "PYTHONPATH": site}
+    shutil.unpack_archive(fmu, unzipped, "zip")
+    reference = run_isolated(C_HOST_FMPY, fmu=str(fmu), dt=DT, n=20)
+    env = {"PATH": os.environ.get("PATH", ""),
+           "PYTHONPATH": sysconfig.get_paths()["purelib"]}
+    if preload:
+        env.update(LD_PRELOAD=str(_libpython()), PYTHONHOME=sys.base_prefix)
     run = subprocess.run([str(host), str(unzipped), "AncfBeam2D", "20", str(DT),
                           str(reference["vr"])], env=env, capture_output=True, text=True,
                          timeout=300)
@@ -171,9 +178,9 @@ H.emit({"counts": counts, "counts_after": counts_after,
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux binary only")
-def test_pythonfmu_unload_work_around_is_applied_once(fmu2d):
+def test_pythonfmu_unload_work_around_is_applied_once(fmu2d_pythonfmu):
     """The binary's static shared pointer holds use count 2, so both releases balance."""
-    result = run_isolated(FIX, fmu=str(fmu2d))
+    result = run_isolated(FIX, fmu=str(fmu2d_pythonfmu))
     assert result["counts"] == [2, 1]  # use count raised once, weak count untouched
     assert result["counts_after"] == [2, 1]
     assert result["again"] == "already fixed"
@@ -183,21 +190,25 @@ def test_pythonfmu_unload_work_around_is_applied_once(fmu2d):
 CYCLES = """
 for k in range(12):
     f = H.Fmu(ARGS["fmu"], f"refused{k}")
-    assert f.initialize({"youngs_modulus": -1.0}) == 4   # fmi2Fatal
+    assert f.initialize({"youngs_modulus": -1.0}) == ARGS["status"]
     f.free()
 H.emit("survived")
 """
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="Linux binary only")
-def test_refused_initializations_followed_by_unload_do_not_crash(fmu2d):
+@pytest.mark.parametrize("binary, status", [("native", 3), ("pythonfmu", 4)])
+def test_refused_initializations_followed_by_unload_do_not_crash(binary, status, request):
     """Regression: pythonfmu 0.7's interpreter-guard thread could still be running when a
     host freed and unloaded an FMU right after a refused initialization; on a loaded
     machine about half of such processes died with SIGSEGV.  The slave marks the library
     RTLD_NODELETE.  Three such processes run concurrently (to load the machine): without
-    the fix at least one of them crashed in each of 3 trials (1.2 s each)."""
+    the fix at least one of them crashed in each of 3 trials (1.2 s each).  The native
+    binary (fmi2Error, status 3) has no thread and must survive unloading as well."""
     from concurrent.futures import ThreadPoolExecutor
 
+    fmu = request.getfixturevalue("fmu2d" if binary == "native" else "fmu2d_pythonfmu")
     with ThreadPoolExecutor(3) as pool:
-        runs = [pool.submit(run_isolated, CYCLES, fmu=str(fmu2d)) for _ in range(3)]
+        runs = [pool.submit(run_isolated, CYCLES, fmu=str(fmu), status=status)
+                for _ in range(3)]
         assert [run.result() for run in runs] == ["survived"] * 3

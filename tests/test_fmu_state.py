@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 
-from fmu_helpers import fmu2d, fmu2d_16, fmu3d, run_isolated  # noqa: F401
+from fmu_helpers import fmu2d, fmu2d_16, fmu2d_pythonfmu, fmu3d, run_isolated  # noqa: F401
 
 DT = 1e-3  # communication step [s]
 
@@ -258,23 +258,31 @@ BAD_CASES = [("youngs_modulus", 0.0, "youngs_modulus = 0.0 Pa"),
              ("max_internal_step", -1e-4, "max_internal_step = -0.0001 s")]
 
 
-@pytest.fixture(scope="module")
-def bad_parameters(fmu2d):
+#: FMI status of a refused call: the native binary reports fmi2Error; PythonFMU 0.7's
+#: binary turns every Python exception into fmi2Fatal
+REFUSED = {"native": 3, "pythonfmu": 4}
+
+
+@pytest.fixture(scope="module", params=["native", "pythonfmu"])
+def bad_parameters(request):
     cases = [[name, value] for name, value, _ in BAD_CASES]
-    return run_isolated(BAD_PARAMETERS, fmu=str(fmu2d), cases=cases)
+    fmu = request.getfixturevalue("fmu2d" if request.param == "native" else
+                                  "fmu2d_pythonfmu")
+    return request.param, run_isolated(BAD_PARAMETERS, fmu=str(fmu), cases=cases)
 
 
 @pytest.mark.parametrize("name, value, text", BAD_CASES)
 def test_invalid_parameters_are_refused_at_initialization(bad_parameters, name, value,
                                                           text):
-    status, errors = bad_parameters[name]
-    assert status == 4  # pythonfmu 0.7 can only report an exception as fmi2Fatal
-    assert any(m.startswith("exitInitializationMode refused:") and text in m
+    binary, results = bad_parameters
+    status, errors = results[name]
+    assert status == REFUSED[binary]
+    assert any(m.startswith("fmi2ExitInitializationMode refused:") and text in m
                for m in errors)
 
 
 def test_refusals_do_not_corrupt_the_process(bad_parameters):
-    assert bad_parameters["ok"][0] < 0.0  # the pendulum falls
+    assert bad_parameters[1]["ok"][0] < 0.0  # the pendulum falls
 
 
 BAD_STATES = """
@@ -295,21 +303,27 @@ for name, data in states.items():
     h = H.Fmu(ARGS["fmu"], name, unzipdir=f.unzipdir)
     h.initialize()
     status_deserialize = h.call("deSerializeFMUstate", data)
-    state = h.slave.deSerializeFMUstate(data)
-    results[name] = [status_deserialize, h.call("setFMUstate", state),
-                     [m[2] for m in h.messages if m[0] == 3]]
-    h.free(remove=False)
+    status_set = None
+    if status_deserialize == 0:  # only wrapped: checked when applied
+        status_set = h.call("setFMUstate", h.slave.deSerializeFMUstate(data))
+    after = H.Fmu(ARGS["fmu"], name + "-after", unzipdir=f.unzipdir)  # still works
+    after.initialize(); after.run(0.0, 1e-3, 2)
+    results[name] = [status_deserialize, status_set,
+                     [m[2] for m in h.messages if m[0] == 3], after.get(["tip.x"])]
+    h.free(remove=False); after.free(remove=False)
 results["marker_exists"] = os.path.exists(ARGS["marker"])
 results["bad_parameter_changed"] = states["bad_parameter"] != good
 H.emit(results)
 """
 
 
-@pytest.fixture(scope="module")
-def bad_states(fmu2d, fmu3d, fmu2d_16, tmp_path_factory):
+@pytest.fixture(scope="module", params=["native", "pythonfmu"])
+def bad_states(request, fmu3d, fmu2d_16, tmp_path_factory):
     marker = tmp_path_factory.mktemp("marker") / "executed"
-    return run_isolated(BAD_STATES, fmu=str(fmu2d), fmu3d=str(fmu3d),
-                        fmu16=str(fmu2d_16), marker=str(marker))
+    fmu = request.getfixturevalue("fmu2d" if request.param == "native" else
+                                  "fmu2d_pythonfmu")
+    return request.param, run_isolated(BAD_STATES, fmu=str(fmu), fmu3d=str(fmu3d),
+                                       fmu16=str(fmu2d_16), marker=str(marker))
 
 
 @pytest.mark.parametrize("name, text", [
@@ -322,15 +336,21 @@ def bad_states(fmu2d, fmu3d, fmu2d_16, tmp_path_factory):
     ("fmu16", "made by another FMU"),
 ])
 def test_foreign_states_are_refused(bad_states, name, text):
-    deserialize, restore, errors = bad_states[name]
-    assert deserialize == 0  # the bytes are only wrapped; checked when applied
-    assert restore == 4  # pythonfmu 0.7 can only report an exception as fmi2Fatal
-    assert any(m.startswith("fmi2SetFMUstate refused:") and text in m for m in errors)
+    binary, results = bad_states
+    deserialize, restore, errors, after = results[name]
+    if binary == "native":  # checked at once, where the FMU can say why
+        assert deserialize == 3 and restore is None
+        where = "fmi2DeSerializeFMUstate refused:"
+    else:  # PythonFMU's hook has no instance to log through: checked when applied
+        assert deserialize == 0 and restore == 4
+        where = "fmi2SetFMUstate refused:"
+    assert any(m.startswith(where) and text in m for m in errors)
+    assert after[0] > 1.1  # a new instance in the same process still runs (tip.x ~ L)
 
 
 def test_nothing_in_state_bytes_is_executed(bad_states):
-    assert bad_states["bad_parameter_changed"]
-    assert not bad_states["marker_exists"]
+    assert bad_states[1]["bad_parameter_changed"]
+    assert not bad_states[1]["marker_exists"]
 
 
 def test_serialized_state_is_plain_json(rollback):

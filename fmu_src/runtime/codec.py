@@ -180,6 +180,18 @@ def max_bytes(n_numbers: int, names) -> int:
     return NUMBER_BYTES * n_numbers + sum(len(n) + NAME_BYTES for n in names) + FIXED_BYTES
 
 
+def check_size(size: int, limit: Optional[int] = None) -> None:
+    """Refuse (:class:`StateError`) a serialized state larger than ``limit`` bytes.
+
+    ``limit`` is the largest size this FMU's own states can have (:func:`max_bytes`),
+    never more than :data:`MAX_BYTES`.
+    """
+    limit = MAX_BYTES if limit is None else min(int(limit), MAX_BYTES)
+    if size > limit:
+        raise StateError(f"serialized state of {size} bytes is larger than the "
+                         f"{limit} bytes a state of this FMU can have")
+
+
 def decode(data: bytes, limit: Optional[int] = None) -> Snapshot:
     """Parse serialized state bytes.
 
@@ -203,10 +215,7 @@ def decode(data: bytes, limit: Optional[int] = None) -> Snapshot:
     StateError
         If the bytes are not a state of this format and version (the message says why).
     """
-    limit = MAX_BYTES if limit is None else min(int(limit), MAX_BYTES)
-    if len(data) > limit:
-        raise StateError(f"serialized state of {len(data)} bytes is larger than the "
-                         f"{limit} bytes a state of this FMU can have")
+    check_size(len(data), limit)
     try:
         doc = json.loads(bytes(data).decode("utf-8"))
     except (ValueError, RecursionError) as exc:  # incl. UnicodeDecodeError, JSONDecodeError
