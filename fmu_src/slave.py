@@ -311,9 +311,10 @@ class AncfBeamSlave(Fmi2Slave):
         return ok
 
     def _request(self, current_time, step_size):
-        """What decides a doStep's outcome: arguments, inputs, parameters and state."""
+        """What decides a doStep's outcome: arguments, inputs and state (not counters)."""
         state = None if self._runtime is None else self._libraries()[1].Snapshot(
-            {}, {}, self._runtime.get_state()[0]).to_bytes()
+            {}, {}, {k: v for k, v in self._runtime.get_state()[0].items()
+                     if not k.startswith("n_")}).to_bytes()
         return (current_time, step_size, tuple(self._inputs), state)
 
     def terminated(self):
