@@ -116,7 +116,7 @@ def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
     _copy_package(LIBRARY, project / package / "ancf_model", package)
     (project / CONFIG_NAME).write_text(json.dumps(config, indent=1), encoding="utf-8")
     shutil.copyfile(REQUIREMENTS, project / "requirements.txt")
-    licenses = provenance.licenses(HERE)
+    licenses = provenance.licenses(HERE, native=binary == "native")
     (stage / "doc" / provenance.LICENSE_FOLDER).mkdir()
     for lic in licenses:
         (stage / "doc" / provenance.LICENSE_FOLDER / lic.file).write_text(

@@ -53,6 +53,21 @@ def fmi_headers() -> Path:
     return path
 
 
+def headers_license() -> str:
+    """The FMI 2.0 headers' copyright notice and licence (2-clause BSD).
+
+    The native binary is compiled against them, and the licence asks binary
+    redistributions to reproduce the notice in their documentation.
+    """
+    text = (fmi_headers() / "fmi2Functions.h").read_text(encoding="utf-8")
+    start = text.find("Copyright (C)")
+    end = text.find("*/", start)
+    if start < 0 or end < 0:
+        raise RuntimeError("the licence notice of fmi2Functions.h was not found")
+    lines = [line.strip() for line in text[start:end].splitlines()]
+    return "\n".join(ln for ln in lines if not (ln and set(ln) <= {"-"})).strip() + "\n"
+
+
 def _libpython() -> str:
     libdir, name = sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME")
     if libdir and name and ".so" in name and (Path(libdir) / name).is_file():

@@ -73,7 +73,7 @@ def distribution_license(name: str) -> str:
                        "cannot be bundled")
 
 
-def licenses(project_root: Path) -> list:
+def licenses(project_root: Path, native: bool = False) -> list:
     """The licence texts to put into the FMU.
 
     Parameters
@@ -82,6 +82,9 @@ def licenses(project_root: Path) -> list:
         The folder of ``build_fmu.py``.  In a source checkout (it holds
         ``pyproject.toml``) our licence is its ``LICENSE``; in an installed copy
         (site-packages) it is read from the ``ancf-fmu`` distribution's metadata.
+    native : bool
+        The FMU ships the native binary, compiled against the FMI 2.0 headers
+        (2-clause BSD, Modelica Association): their notice is added.
 
     Returns
     -------
@@ -93,6 +96,13 @@ def licenses(project_root: Path) -> list:
         ours = (project_root / "LICENSE").read_text(encoding="utf-8")
     else:
         ours = distribution_license(name)
-    return [License(file_name, covers, ours)] + [
+    found = [License(file_name, covers, ours)] + [
         License(file, what, distribution_license(dist))
         for dist, (file, what) in _BUNDLED.items()]
+    if native:
+        from .native_binary import headers_license
+
+        found.append(License("FMI2-headers-LICENSE.txt", "FMI 2.0 headers (2-clause BSD, "
+                             "Modelica Association): compiled into binaries/linux64",
+                             headers_license()))
+    return found

@@ -240,3 +240,16 @@ def test_bad_build_arguments(kwargs, match, tmp_path):
 
     with pytest.raises(ValueError, match=match):
         build_fmu.build(output=tmp_path, **kwargs)
+
+
+def test_native_fmu_carries_the_fmi_headers_notice(fmu2d, fmu2d_pythonfmu):
+    """The native binary is compiled against the FMI 2.0 headers, whose 2-clause BSD
+    licence asks binary redistributions to reproduce the notice; PythonFMU's does not."""
+    name = "documentation/licenses/FMI2-headers-LICENSE.txt"
+    with zipfile.ZipFile(fmu2d) as fmu:
+        notice = fmu.read(name).decode()
+        page = fmu.read("documentation/index.html").decode()
+    assert "Modelica Association" in notice and "2-Clause BSD" in notice
+    assert "FMI2-headers-LICENSE.txt" in page
+    with zipfile.ZipFile(fmu2d_pythonfmu) as fmu:
+        assert name not in fmu.namelist()

@@ -1,17 +1,15 @@
 /* Minimal non-Python FMI 2.0 co-simulation host for the ANCF beam FMU.
  *
  * Build:  cc -I<fmi2 headers> -o c_host c_host.c -ldl
- * Run:    LD_PRELOAD=<libpython3.X.so.1.0> PYTHONHOME=<base prefix> \
- *         PYTHONPATH=<site-packages with numpy, scipy> \
+ * Run:    PYTHONPATH=<site-packages with numpy, scipy> \
  *         ./c_host <extracted FMU dir> <modelIdentifier> <steps> <step size [s]> <vr>
  *
  * Steps the FMU with default parameters and prints "status <s> t <t> value <y>" for the
- * Real with value reference <vr> (and <vr>+1).  The FMU's binary does not link libpython
- * itself, hence LD_PRELOAD (or link the host with -lpython3.X).
- *
- * A normal exit is fine: the FMU works around pythonfmu 0.7's use after free at library
- * unload (fmu_src/runtime/pythonfmu_fix.py), which otherwise aborts such a host at exit
- * ("free(): corrupted unsorted chunks" in scipy's libgfortran clean-up).
+ * Real with value reference <vr> (and <vr>+1).  The FMU's native binary loads the
+ * libpython it was built with (or $ANCF_FMU_LIBPYTHON) when the host has no Python;
+ * an FMU built with PythonFMU's binary (build_fmu --binary pythonfmu) needs
+ * LD_PRELOAD=<libpython3.X.so.1.0> PYTHONHOME=<base prefix> instead (README, "From a
+ * non-Python host").
  */
 #include <dlfcn.h>
 #include <stdio.h>
