@@ -122,7 +122,7 @@ def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
         (stage / "doc" / provenance.LICENSE_FOLDER / lic.file).write_text(
             lic.text, encoding="utf-8")
     (stage / "doc" / "index.html").write_text(
-        documentation.render(identifier, element, n_elements, table, licenses),
+        documentation.render(identifier, element, n_elements, table, licenses, binary),
         encoding="utf-8")
     return {"script": script, "module": module, "package": package, "table": table,
             "identifier": identifier,

@@ -38,13 +38,11 @@ equal internal steps of at most <code>max_internal_step</code> (the library's
 inputs (they change only in <code>doStep</code>).</li>
 <li><code>doStep</code> returns fmi2Discard, with a log message, and leaves the state
 unchanged if &Delta;t &le; 0, if t is not the current time (within round-off), if an input
-is NaN or infinite, or if Newton fails even after internal step cutting. The master may
-retry with a smaller &Delta;t or go back with <code>fmi2SetFMUstate</code>.</li>
-<li>Invalid parameters are refused at <code>fmi2ExitInitializationMode</code>; a malformed
-or foreign state at <code>fmi2SetFMUstate</code>. pythonfmu reports every Python exception
-as <b>fmi2Fatal</b> (it cannot return fmi2Error): read the log message, then free the
-instance. Log messages reach the host only with debug logging on
-(<code>loggingOn</code> = fmi2True).</li>
+is NaN or infinite, if &Delta;t needs more than <code>max_internal_steps</code> internal
+steps or internal steps too short to compute, or if Newton fails even after internal step
+cutting. The master may retry with a smaller &Delta;t or go back with
+<code>fmi2SetFMUstate</code>.</li>
+{statuses}
 <li><code>fmi2GetFMUstate</code>/<code>fmi2SetFMUstate</code> and serialization cover the
 complete state (time, coordinates, velocities, accelerations, solver history, parameters,
 inputs); the serialized form is UTF-8 JSON, restoring it is bit-identical.</li>
@@ -52,9 +50,12 @@ inputs); the serialized form is UTF-8 JSON, restoring it is bit-identical.</li>
 
 <h2>Runtime requirements</h2>
 <p>A CPython 3 interpreter with numpy and scipy (<code>resources/requirements.txt</code>).
-In a Python host (e.g. FMPy) the FMU uses the host's interpreter; a non-Python host must
-load libpython itself and set <code>PYTHONHOME</code>/<code>PYTHONPATH</code> so that numpy
-and scipy are importable. The library is bundled in <code>resources/</code>.</p>
+In a Python host (e.g. FMPy) the FMU uses the host's interpreter. In a non-Python host
+the native binary loads the libpython it was built with (or
+<code>$ANCF_FMU_LIBPYTHON</code>); PythonFMU's binary needs the host to load libpython
+itself (<code>LD_PRELOAD</code>) and <code>PYTHONHOME</code>. Either way
+<code>PYTHONPATH</code> must make numpy and scipy importable. The library is bundled in
+<code>resources/</code>.</p>
 
 <h2>Variables</h2>
 """
@@ -89,8 +90,28 @@ def _licenses(licenses) -> str:
     return f"<h2>Licences</h2>\n<ul>\n{items}</ul>\n"
 
 
+_BINARIES = {"native": "linux64: the project's own binary; win64: PythonFMU's",
+             "pythonfmu": "PythonFMU 0.7's binaries"}
+_STATUSES = {
+    "native": """<li>After a Discard <code>fmi2Terminated</code> is false (the FMU can go on)
+unless the master repeated the very request that was refused;
+<code>fmi2LastSuccessfulTime</code> is the FMU's time.</li>
+<li>Invalid parameters are refused at <code>fmi2ExitInitializationMode</code>, a malformed
+or foreign state at <code>fmi2DeSerializeFMUstate</code>/<code>fmi2SetFMUstate</code>, bad
+variable access (unknown value reference, setting an output or constant, wrong type) and a
+second initialization at once: <b>fmi2Error</b> with a message naming the cause; the
+instance stays usable. Warnings, discards and errors always reach the logger, info
+messages only with <code>loggingOn</code>.</li>""",
+    "pythonfmu": """<li>Invalid parameters are refused at <code>fmi2ExitInitializationMode</code>;
+a malformed or foreign state at <code>fmi2SetFMUstate</code>. PythonFMU reports every Python
+exception as <b>fmi2Fatal</b> (it cannot return fmi2Error): read the log message, then free
+the instance. Log messages reach the host only with debug logging on
+(<code>loggingOn</code> = fmi2True); fmi2Terminated stays true after a Discard.</li>""",
+}
+
+
 def render(model_identifier: str, element: str, n_elements: int,
-           variables: list, licenses=()) -> str:
+           variables: list, licenses=(), binary: str = "native") -> str:
     """The documentation page.
 
     Parameters
@@ -106,13 +127,15 @@ def render(model_identifier: str, element: str, n_elements: int,
     licenses : sequence of fmu_src.provenance.License
         The licence texts the FMU carries in ``documentation/licenses/``; the page links
         them in a "Licences" section.
+    binary : {"native", "pythonfmu"}
+        The linux64 binary the FMU ships (its statuses and messages differ).
     """
     kind = "planar (2D)" if element == "beam2d" else "spatial (3D cable)"
-    body = _BODY.format(n=n_elements, kind=kind)
+    body = _BODY.format(n=n_elements, kind=kind, statuses=_STATUSES[binary])
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>"
             f"{model_identifier}</title><style>{_STYLE}</style></head><body>\n"
             f"<h1>{model_identifier}: flexible ANCF beam, {n_elements} elements</h1>\n"
-            f"<p>FMI 2.0 co-simulation FMU built with PythonFMU by "
-            f"<code>build_fmu.py</code>. Node indices are 1-based: <code>node[1]</code> is "
+            f"<p>FMI 2.0 co-simulation FMU built by <code>build_fmu.py</code> "
+            f"({_BINARIES[binary]}). Node indices are 1-based: <code>node[1]</code> is "
             f"the root, <code>node[{n_elements + 1}]</code> the tip. SI units.</p>"
             f"{body}{_rows(variables)}\n{_licenses(licenses)}</body></html>\n")
