@@ -204,3 +204,35 @@ def test_instantiate_free_cycles_do_not_accumulate(fmu2d):
     assert result["growth"] < 8 * 2**20
     assert result["mapped"] == 0  # fmpy unloaded every copy of the binary
     assert result["path_same"] and result["slave_modules"] == 1
+
+
+THREADS = """
+import threading
+def run(name, force, out):
+    try:
+        f = H.Fmu(ARGS["fmu"], name)
+        f.initialize({}, {"node[9].F_y": force})
+        f.run(0.0, 1e-3, 50)
+        out[name] = f.get(["tip.x", "tip.y"])
+        f.free()
+    except Exception as exc:  # the comparison below shows it
+        out[name] = repr(exc)
+forces = {f"t{k}": -0.1 * k for k in range(4)}
+parallel, alone = {}, {}
+threads = [threading.Thread(target=run, args=(n, F, parallel)) for n, F in forces.items()]
+for t in threads: t.start()
+for t in threads: t.join()
+for n, F in forces.items():
+    run(n, F, alone)
+H.emit({"parallel": parallel, "alone": alone})
+"""
+
+
+def test_instances_in_threads_equal_instances_alone(fmu2d):
+    """Hosts may instantiate and step instances from several threads: the binary takes
+    the GIL per call and imports under one process-wide lock (without it, instances
+    instantiated concurrently saw a half-imported slave module and failed), and each
+    instance's arithmetic is its own (bit-identical to running alone)."""
+    result = run_isolated(THREADS, fmu=str(fmu2d))
+    assert result["parallel"] == result["alone"]
+    assert len({tuple(v) for v in result["alone"].values()}) == 4  # the forces differ

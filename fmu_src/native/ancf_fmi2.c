@@ -211,8 +211,16 @@ static fmi2Status status_of(Component *comp, PyObject *result, const char *where
 #define BRIDGE(where, method, ...)                                                    \
     BEGIN(where) END(py.CallMethod(comp->bridge, method, __VA_ARGS__), where)
 
+/* Imports once per process under one lock shared by every copy of this binary (hosts
+ * instantiate from several threads; a module half imported by another thread must not be
+ * seen). */
 static const char *BOOT =
     "def _boot(uri, name, visible, logging_on, log_address, component):\n"
+    "    import sys, threading, types\n"
+    "    shared = sys.modules.setdefault('_ancf_fmu_boot', types.ModuleType('_ancf_fmu_boot'))\n"
+    "    with shared.__dict__.setdefault('lock', threading.RLock()):\n"
+    "        return _instance(uri, name, visible, logging_on, log_address, component)\n"
+    "def _instance(uri, name, visible, logging_on, log_address, component):\n"
     "    import importlib, importlib.util, json, sys\n"
     "    from pathlib import Path\n"
     "    from urllib.parse import unquote, urlparse\n"
