@@ -41,7 +41,7 @@ static struct {
     int loaded;
     int (*IsInitialized)(void);
     void (*InitializeEx)(int);
-    void (*SetPythonHome)(const wchar_t *);
+    void (*SetPythonHome)(const wchar_t *); /* deprecated since 3.11: may be absent */
     void *(*EvalSaveThread)(void);
     PyGILState_STATE (*GILEnsure)(void);
     void (*GILRelease)(PyGILState_STATE);
@@ -78,7 +78,7 @@ static int resolve(void *lib)
 #define GET(field, name) *(void **)(&py.field) = find(lib, name, &missing)
     GET(IsInitialized, "Py_IsInitialized");
     GET(InitializeEx, "Py_InitializeEx");
-    GET(SetPythonHome, "Py_SetPythonHome");
+    *(void **)(&py.SetPythonHome) = dlsym(lib, "Py_SetPythonHome"); /* optional */
     GET(EvalSaveThread, "PyEval_SaveThread");
     GET(GILEnsure, "PyGILState_Ensure");
     GET(GILRelease, "PyGILState_Release");
@@ -126,7 +126,7 @@ static const char *python_ready(void)
     if (!py.IsInitialized()) {
         static wchar_t home[4096];
         const char *env = getenv("PYTHONHOME");
-        if ((!env || !*env) && *ANCF_PYTHONHOME &&
+        if ((!env || !*env) && *ANCF_PYTHONHOME && py.SetPythonHome &&
             mbstowcs(home, ANCF_PYTHONHOME, 4095) != (size_t)-1) {
             py.SetPythonHome(home);
         }
