@@ -71,6 +71,16 @@ if pytest is not None:
         return built_fmu(tmp_path_factory, "beam3d", 4)
 
 
+def libpython():
+    """The shared libpython of this interpreter (a str, or None), as the README computes
+    it (for hosts that must preload it)."""
+    import sysconfig
+
+    name = sysconfig.get_config_var("INSTSONAME") or ""
+    path = Path(sysconfig.get_config_var("LIBDIR") or "") / name
+    return str(path) if ".so" in name and path.is_file() else None
+
+
 def run_isolated(body: str, timeout: float = 600.0, **values):
     """Run ``body`` in a fresh ``python -I`` outside the repository and return its result.
 

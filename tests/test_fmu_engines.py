@@ -25,7 +25,8 @@ from pathlib import Path
 
 import pytest
 
-from fmu_helpers import fmu2d, fmu2d_16, fmu2d_pythonfmu, fmu3d, run_isolated  # noqa: F401
+from fmu_helpers import (fmu2d, fmu2d_16, fmu2d_pythonfmu, fmu3d, libpython,  # noqa: F401
+                         run_isolated)
 
 H = 1e-3         # communication step [s]
 N_STEPS = 100    # 0.1 s: 1000 internal steps of the default max_internal_step 1e-4 s
@@ -66,13 +67,6 @@ def _inputs(fmu) -> dict:
     names = [v.name for v in read_model_description(str(fmu)).modelVariables]
     n_nodes = sum(n.startswith("node[") and n.endswith(".F_x") for n in names)
     return {f"node[{n_nodes}].F_y": FORCE}
-
-
-def _libpython():
-    """The shared libpython of this interpreter (or None), as the README computes it."""
-    name = sysconfig.get_config_var("INSTSONAME") or ""
-    path = Path(sysconfig.get_config_var("LIBDIR") or "") / name
-    return str(path) if ".so" in name and path.is_file() else None
 
 
 # fmpy on a given grid, and on fmpy's own t = k·H grid for comparison
@@ -255,9 +249,9 @@ def test_ecos_gives_fmpy_numbers(binary, proxy, request):
     # native binary finds libpython and PYTHONHOME from its build-time hints
     env = {"PYTHONPATH": sysconfig.get_paths()["purelib"]}
     if binary == "pythonfmu" and proxy:
-        if _libpython() is None:
+        if libpython() is None:
             pytest.skip("PythonFMU's binary needs a shared libpython to preload")
-        env.update(LD_PRELOAD=_libpython(), PYTHONHOME=sys.base_prefix)
+        env.update(LD_PRELOAD=libpython(), PYTHONHOME=sys.base_prefix)
     grid = ecos_grid()
     host = run_isolated(ECOS, timeout=TIMEOUT, fmu=str(fmu), inputs=_inputs(fmu), h=H,
                         n=N_STEPS, proxy=proxy, env=env)

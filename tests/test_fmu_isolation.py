@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from fmu_helpers import REPO, fmu2d, fmu2d_16, fmu2d_pythonfmu, run_isolated  # noqa: F401
+from fmu_helpers import (REPO, fmu2d, fmu2d_16, fmu2d_pythonfmu, libpython,  # noqa: F401
+                         run_isolated)
 
 DT = 1e-3  # communication step [s]
 N_STEPS = 40
@@ -118,15 +119,8 @@ H.emit({"tip": f.get(["tip.x", "tip.y"]), "vr": f.variables["tip.x"].valueRefere
 """
 
 
-def _libpython():
-    """The shared libpython of this interpreter, as the README computes it (or None)."""
-    name = sysconfig.get_config_var("INSTSONAME") or ""
-    path = Path(sysconfig.get_config_var("LIBDIR") or "") / name
-    return path if ".so" in name and path.is_file() else None
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux") or shutil.which("cc") is None
-                    or _libpython() is None,
+                    or libpython() is None,
                     reason="needs Linux, a C compiler and a shared libpython")
 @pytest.mark.parametrize("binary, preload", [
     ("native", True),       # the README's environment
@@ -149,7 +143,7 @@ def test_non_python_host(binary, preload, tmp_path, request):
     env = {"PATH": os.environ.get("PATH", ""),
            "PYTHONPATH": sysconfig.get_paths()["purelib"]}
     if preload:
-        env.update(LD_PRELOAD=str(_libpython()), PYTHONHOME=sys.base_prefix)
+        env.update(LD_PRELOAD=libpython(), PYTHONHOME=sys.base_prefix)
     run = subprocess.run([str(host), str(unzipped), "AncfBeam2D", "20", str(DT),
                           str(reference["vr"])], env=env, capture_output=True, text=True,
                          timeout=300)
