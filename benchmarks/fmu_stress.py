@@ -23,15 +23,15 @@ from pathlib import Path
 import build_fmu
 
 RUN = r"""
-import gc, json, os, statistics, sys, time
+import gc, json, os, shutil, statistics, sys, time
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi1 import FMICallException
 path, cycles, repeat = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 md = read_model_description(path)
 vr = {v.name: v.valueReference for v in md.modelVariables}
-def make(name, unzipdir=None):
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir or extract(path),
+def make(name):
+    s = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
     s.instantiate(loggingOn=False, callbacks=None)
     return s
@@ -51,6 +51,7 @@ def mapped():
 def cycle(k):
     s = make(f"c{k}"); s.setupExperiment(startTime=0.0); s.enterInitializationMode()
     s.exitInitializationMode(); s.doStep(0.0, 1e-3); s.terminate(); s.freeInstance()
+    shutil.rmtree(s.unzipDirectory, ignore_errors=True)
 for k in range(20):
     cycle(k)
 gc.collect(); r0, p0, t0 = rss(), len(sys.path), time.perf_counter()
