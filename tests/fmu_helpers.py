@@ -95,6 +95,8 @@ def run_isolated(body: str, timeout: float = 600.0, **values):
     script = preamble + textwrap.dedent(body)
     with tempfile.TemporaryDirectory(prefix="fmu_test_run_") as cwd:
         env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
+        # the extractions of fmpy and the engines' temporary files go with cwd
+        env["TMPDIR"] = cwd
         proc = subprocess.run([sys.executable, "-I", "-c", script, json.dumps(values)],
                               cwd=cwd, env=env, capture_output=True, text=True,
                               timeout=timeout)
