@@ -10,8 +10,28 @@ or energy line search stalls on the stiff axial terms after the first,
 linear-looking step), so a step is only shortened when it leads to a
 non-finite residual, and an increment is rejected when the iterations
 diverge or do not converge in ``max_iter``.
+
+Singular starts.  A tangent that is not positive definite at the start of
+an increment (a free rotation about a pin at zero stress, a cable with no
+out-of-plane stiffness, a column compressed beyond buckling) is
+regularised by pseudo-transient continuation (Kelley & Keyes, SIAM J.
+Numer. Anal. 35 (1998) 508-523, doi:10.1137/S0036142996304796): the steps
+solve ``(K + mu M) dz = -r``, each limited to ``MAX_STEP`` (a quarter of
+the beam length, or 0.25 in a slope), with ``mu`` shrinking with the
+residual and by ``DECAY`` per iteration, until the tangent is positive
+definite; then plain Newton steps follow.  The fixed points are the
+equilibria ``r = 0`` themselves, and a descent tends to the stable one (a
+pinned pendulum released horizontally hangs).  A model whose tangent is
+positive definite at the start (any clamped beam) takes exactly the plain
+Newton steps.  The test costs one banded Cholesky factorization per
+regularised iteration (see :mod:`ancf_model.solvers.stability`).
+Measured (2026-12-16): the very flexible pendulum hangs in 7 (elastic
+line) or 26 (Green) iterations for n = 2 ... 16; a steel bar (E = 207 GPa,
+L = 2 m, 0.1 m square) in 6 (elastic line) or about 40 (Green: more than
+the default ``max_iter = 30``, so that solve fails as a status).
 """
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -19,6 +39,20 @@ from scipy.sparse.linalg import splu
 
 from .. import assembly
 from ..loads import Loading, torque_stiffness
+from . import stability
+from .linear import BandedFactor
+
+#: initial regularisation of a singular start, times |M^-1 r|_max / L [1/s^2]
+REGULARISATION = 1.0
+#: factor by which the regularisation shrinks per iteration
+DECAY = 0.5
+#: largest change of a nodal position [L] or slope [1] in one regularised step
+MAX_STEP = 0.25
+
+
+class _Mass(NamedTuple):
+    csr: sp.csr_matrix   # reduced mass matrix
+    band: np.ndarray     # the same in LAPACK upper band storage
 
 
 @dataclass
@@ -44,6 +78,13 @@ class StaticResult:
         Fraction of the load in equilibrium at ``q``.
     increments : int
         Accepted load increments.
+    stable : bool
+        Whether the equilibrium at ``q`` is stable: no eigenvalue of the
+        reduced tangent pencil ``(K, M)`` below ``-tau`` (see
+        :mod:`ancf_model.solvers.stability`).  Neutral modes (rigid-body
+        motion of an unsupported beam) count as stable.  Judged on the
+        symmetric part of the tangent (exact for conservative loads:
+        forces, gravity, 2D torques; 3D torques are not conservative).
     """
 
     success: bool
@@ -56,6 +97,7 @@ class StaticResult:
     residual: float
     load_factor: float
     increments: int
+    stable: bool
 
 
 def _residual(model, loading, q, lam):
@@ -76,22 +118,34 @@ def _tangent(model, loading, q, lam):
     return k.tocsc()
 
 
-def _newton(model, loading, q, lam, max_iter, tol, fscale):
-    """Newton iterations at load factor ``lam``: (ok, q, iterations, residual, message)."""
+def _newton(model, loading, q, lam, max_iter, tol, fscale, mass):
+    """Newton iterations at load factor ``lam``: (ok, q, iterations, residual, message).
+
+    A start whose tangent is not positive definite (see the module
+    docstring) takes regularised steps ``(K + mu M) dz = -r`` until the
+    tangent is positive definite, then plain Newton steps.
+    """
     r = _residual(model, loading, q, lam)
     res = res0 = np.max(np.abs(r))
+    mu0 = mu = tau = 0.0
     for k in range(1, max_iter + 1):
         if not np.isfinite(res):
             return False, q, k, res, "residual is not finite"
         if res <= tol * fscale:
             return True, q, k - 1, res, "converged"
+        tangent = _tangent(model, loading, q, lam)
+        if k == 1 or mu > 0.0:  # regularised until the tangent is positive definite
+            definite, tau = _definite(model, tangent, mass)
+            if k == 1 and not definite:
+                mu0 = _initial_shift(model, mass, r)
+            mu = 0.0 if definite else max(mu0 * min(1.0, res / res0) * DECAY ** (k - 1), tau)
         try:
-            dz = splu(_tangent(model, loading, q, lam)).solve(-r)
+            dz = splu(tangent + mu * mass.csr if mu > 0.0 else tangent).solve(-r)
         except (RuntimeError, ValueError) as err:
-            return False, q, k, res, f"tangent is singular ({err})"
+            return False, q, k, res, _singular_message(model, tangent, mass, err)
         if not np.all(np.isfinite(dz)):
             return False, q, k, res, "Newton increment is not finite"
-        step = 1.0
+        step = 1.0 if mu == 0.0 else _limit(model, dz)
         for _ in range(8):
             q_new = q + step * (model.T @ dz)
             r_new = _residual(model, loading, q_new, lam)
@@ -99,12 +153,49 @@ def _newton(model, loading, q, lam, max_iter, tol, fscale):
             if np.isfinite(res_new):
                 break
             step *= 0.5
-        if k > 5 and res_new > 1e3 * res0:
+        if k > 5 and res_new > 1e3 * res0 and mu0 == 0.0:
             return False, q, k, res_new, "Newton iterations diverge"
         q, r, res = q_new, r_new, res_new
-        if step * np.max(np.abs(dz)) <= tol * model.length and np.isfinite(res):
+        small = step * np.max(np.abs(dz)) <= tol * model.length
+        if small and mu <= tau and np.isfinite(res):
             return True, q, k, res, "converged"
     return False, q, max_iter, res, f"no convergence in {max_iter} Newton iterations"
+
+
+def _limit(model, dz) -> float:
+    """Step factor that keeps a regularised step within ``MAX_STEP``."""
+    pos, slo = model.nodal(model.lift(dz))
+    size = max(np.max(np.abs(pos)) / model.length, np.max(np.abs(slo)))
+    return min(1.0, MAX_STEP / size) if size > 0.0 else 1.0
+
+
+def _definite(model, tangent, mass):
+    """Whether the tangent pencil's eigenvalues all exceed ``tau``, and ``tau`` [1/s^2]."""
+    kb = stability.band(tangent, model.pattern.u)
+    tau = stability.shift(kb, mass.band)
+    return stability.exceeds(kb, mass.band, tau), tau
+
+
+def _initial_shift(model, mass, r) -> float:
+    """``mu0`` [1/s^2] of a singular start.
+
+    The acceleration ``a = M^-1 r`` that the out-of-balance force would
+    cause (largest over the nodal positions) divided by the beam length,
+    times ``REGULARISATION``: the first step turns a pinned pendulum by
+    about a radian (and ``MAX_STEP`` limits it further).
+    """
+    acc = model.nodal(model.lift(BandedFactor(mass.band).solve(r)))[0]
+    return REGULARISATION * float(np.max(np.abs(acc))) / model.length
+
+
+def _singular_message(model, tangent, mass, err):
+    kb = stability.band(tangent, model.pattern.u)
+    tau = stability.shift(kb, mass.band)
+    n = stability.zero_modes(tangent, mass.csr, tau)
+    what = "zero-stiffness modes" if n is None else f"{n} zero-stiffness modes"
+    hint = (" (a curved beam3d reference has no out-of-plane bending stiffness: a cable "
+            "without torsion)" if model.element.dim == 3 and model.hot["curved"] else "")
+    return f"the tangent is singular: the model has {what}{hint} ({err})"
 
 
 def _check_int(name, value, low):
@@ -159,11 +250,14 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     q = model.q0.copy() if q_start is None else _start(model, q_start)
     ext = model.reduce(loading.gravity_force + loading.applied(q, loading.forces, loading.torques))
     fscale = max(np.max(np.abs(ext)), model.EI / model.length**2)
+    mass = _Mass(assembly.reduced_csr(model, model.mass_elements).tocsc(),
+                 assembly.banded(model, model.mass_elements))
     lam, dlam, total, cuts, accepted = 0.0, 1.0 / n_increments, 0, 0, 0
     message = "converged"
     while lam < 1.0:
         trial = min(1.0, lam + dlam)
-        ok, q_new, it, res, message = _newton(model, loading, q, trial, max_iter, tol, fscale)
+        ok, q_new, it, res, message = _newton(model, loading, q, trial, max_iter, tol, fscale,
+                                              mass)
         total += it
         if ok:
             q, lam, accepted = q_new, trial, accepted + 1
@@ -179,7 +273,13 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     res = float(np.max(np.abs(_residual(model, loading, q, lam))))
     pos, slo = model.nodal(q)
     return StaticResult(lam >= 1.0, message, q, pos.copy(), slo.copy(), pos[-1].copy(),
-                        total, res, lam, accepted)
+                        total, res, lam, accepted, _stable(model, loading, q, lam, mass))
+
+
+def _stable(model, loading, q, lam, mass) -> bool:
+    """No eigenvalue of the tangent pencil below ``-tau`` (one banded Cholesky)."""
+    kb = stability.band(_tangent(model, loading, q, lam), model.pattern.u)
+    return stability.exceeds(kb, mass.band, -stability.shift(kb, mass.band))
 
 
 def _start(model, q_start):

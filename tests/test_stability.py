@@ -1,0 +1,124 @@
+"""Singular starts and the stability of static equilibria (issue 6).
+
+A pinned beam at zero load has a free rotation about the pin: its tangent
+at the reference is exactly singular.  Before the regularised start, the
+very flexible pendulum hanging under gravity failed for every n with the
+Green strain ("tangent is singular" for n = 14, "Newton iterations diverge"
+for the others) and converged to random folded or upright states with the
+elastic-line strain (measured 2026-12-16).
+"""
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+import ancf_model as am
+from ancf_model.solvers import stability
+from ancf_model.solvers.linear import band_to_dense
+
+# Berzeri & Shabana's very flexible pendulum (REFERENCE.md section 4)
+L, E, RHO, A, I, G = 1.2, 0.7e6, 5540.0, 0.0018, 1.215e-8, 9.81
+PEND = dict(length=L, youngs_modulus=E, density=RHO, area=A, second_moment=I)
+
+
+def _hanging_length(strain):
+    """Length of a bar hanging under its own weight (independent 1D solution).
+
+    The tension at arc length s is N = rho A g (L - s).  Elastic line:
+    stretch 1 + N/EA, so L (1 + rho g L / 2E).  Green: N = EA (l^2 - 1) l / 2
+    solved for the stretch l at each s and integrated.
+    """
+    if strain == "elastic-line":
+        return L + RHO * G * L * L / (2.0 * E)
+
+    def stretch(s):
+        n = RHO * G * (L - s) / E
+        return brentq(lambda x: 0.5 * x * (x * x - 1.0) - n, 0.5, 2.0, xtol=1e-15)
+    return quad(stretch, 0.0, L, epsabs=1e-13)[0]
+
+
+@pytest.mark.parametrize("strain", ["green", "elastic-line"])
+@pytest.mark.parametrize("n", [2, 14])
+def test_pinned_beam_hangs_from_a_singular_start(strain, n):
+    model = am.straight_beam("beam2d", n_elements=n, root="pinned", strain=strain, **PEND)
+    st = am.solve_static(model, gravity=(0.0, -G))
+    assert st.success, st.message
+    assert st.stable
+    # hanging straight down: x of the tip is round-off of the tip's size
+    assert abs(st.tip[0]) < 1e-9 * L
+    # the elastic-line stretch is linear in s, which cubic Hermite elements
+    # represent exactly (measured 0 and 2e-16 L); Green's is not
+    # (measured 4.2e-10 L at n = 2)
+    tol = 1e-12 if strain == "elastic-line" else 2e-9
+    assert abs(-st.tip[1] - _hanging_length(strain)) < tol * L
+
+
+@pytest.mark.parametrize("n", [2, 14])
+def test_stiff_steel_bar_hangs_from_a_singular_start(n):
+    steel = dict(length=2.0, youngs_modulus=2.07e11, density=7800.0, area=0.01,
+                 second_moment=0.1**4 / 12)
+    model = am.straight_beam("beam2d", n_elements=n, root="pinned", **steel)
+    st = am.solve_static(model, gravity=(0.0, -G))
+    assert st.success and st.stable, st.message
+    # elastic line: length L (1 + rho g L / 2E), exact for the elements;
+    # 1e-12 L allows the round-off of EA = 2e9 N forces
+    assert st.tip[0] == pytest.approx(0.0, abs=1e-9 * 2.0)
+    assert -st.tip[1] == pytest.approx(2.0 * (1 + 7800.0 * G * 2.0 / (2 * 2.07e11)), abs=2e-12)
+
+
+def _upright(model):
+    """The reference rotated by +90 degrees about the pin."""
+    q = model.q0.reshape(-1, 2, 2)
+    return np.stack((-q[..., 1], q[..., 0]), axis=-1).ravel()
+
+
+def test_inverted_pendulum_is_an_unstable_equilibrium():
+    model = am.straight_beam("beam2d", n_elements=4, root="pinned", **PEND)
+    st = am.solve_static(model, gravity=(0.0, -G), q_start=_upright(model))
+    # an exactly upright start keeps x = 0: the solver finds the compressed
+    # column, an equilibrium, and reports that it is unstable
+    assert st.success, st.message
+    assert not st.stable
+    # compression by self-weight, linear in s: exact for the elements
+    assert st.tip[1] == pytest.approx(L - RHO * G * L * L / (2.0 * E), abs=1e-12 * L)
+
+
+def test_clamped_beam_without_load_is_stable_and_free_beam_neutral():
+    clamped = am.straight_beam("beam2d", n_elements=3, **PEND)
+    assert am.solve_static(clamped).stable
+    free = am.straight_beam("beam2d", n_elements=3, root="free", **PEND)
+    st = am.solve_static(free, forces={-1: (1.0, 0.0)}, n_increments=1)
+    # rigid-body modes are neutral, not unstable; but a free beam under a
+    # net force has no equilibrium: the solve must fail as a status
+    assert not st.success and "load factor" in st.message
+    assert am.solve_static(free).stable
+
+
+def _banded_pencil(n=12, u=3, seed=1):
+    rng = np.random.default_rng(seed)
+    k = np.zeros((n, n))
+    for d in range(u + 1):
+        v = rng.normal(size=n - d)
+        k += np.diag(v, d) + (np.diag(v, -d) if d else 0.0)
+    m = np.eye(n) * 4.0 + np.diag(np.ones(n - 1), 1) + np.diag(np.ones(n - 1), -1)
+    return k, m
+
+
+def test_band_storage_round_trip():
+    k, _ = _banded_pencil()
+    ab = stability.band(sp.csr_matrix(k), 3)
+    assert np.array_equal(band_to_dense(ab), k)
+
+
+def test_exceeds_agrees_with_the_dense_eigenvalues():
+    k, m = _banded_pencil()
+    lam = sla.eigh(k, m, eigvals_only=True)
+    kb, mb = stability.band(sp.csr_matrix(k), 3), stability.band(sp.csr_matrix(m), 3)
+    # shifts just below and above the lowest eigenvalue (1e-9 relative:
+    # far above the round-off of a 12 x 12 Cholesky)
+    below, above = lam[0] - 1e-9 * abs(lam[0]), lam[0] + 1e-9 * abs(lam[0])
+    assert stability.exceeds(kb, mb, below)
+    assert not stability.exceeds(kb, mb, above)
+    assert stability.zero_modes(sp.csr_matrix(k - lam[0] * m), sp.csr_matrix(m), 1e-9) == 1
