@@ -101,7 +101,7 @@ def compile_binary(target: Path) -> Path:
         "-Wall", "-Wextra", "-Werror", f"-I{fmi_headers()}",
         f"-DANCF_LIBPYTHON={_c_string(_libpython())}",
         f"-DANCF_PYTHONHOME={_c_string(sys.base_prefix)}",
-        "-o", str(target), str(SOURCE), "-ldl"]
+        "-o", str(target), str(SOURCE), "-ldl", "-lpthread"]
     proc = subprocess.run(command, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"compiling {SOURCE.name} failed ({' '.join(command)}):\n"

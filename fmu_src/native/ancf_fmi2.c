@@ -17,6 +17,7 @@
  * unload it at any time after fmi2FreeInstance.
  */
 #include <dlfcn.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -102,8 +103,9 @@ static int resolve(void *lib)
     return missing;
 }
 
-/* Find (or load) libpython and make sure an interpreter runs; NULL or the reason. */
-static const char *python_ready(void)
+/* Find (or load) libpython and make sure an interpreter runs; NULL or the reason.
+ * Called under `ready_lock` (hosts may instantiate from several threads). */
+static const char *python_ready_locked(void)
 {
     if (!py.loaded) {
         if (resolve(RTLD_DEFAULT) != 0) {
@@ -134,6 +136,17 @@ static const char *python_ready(void)
         py.EvalSaveThread(); /* release the GIL: every call takes it */
     }
     return NULL;
+}
+
+static pthread_mutex_t ready_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static const char *python_ready(void)
+{
+    const char *problem;
+    pthread_mutex_lock(&ready_lock);
+    problem = python_ready_locked();
+    pthread_mutex_unlock(&ready_lock);
+    return problem;
 }
 
 /* ------------------------------------------------------------------- instances */
