@@ -14,12 +14,12 @@ from .mesh import BeamMesh
 from .model import Model, beam_from_nodes, build_model, straight_beam
 from .postprocess import state_energies
 from .solvers.dynamics import GeneralizedAlpha
-from .solvers.eigen import eigen_modes, natural_frequencies
+from .solvers.eigen import EigenModes, eigen_modes, natural_frequencies
 from .solvers.simulate import SimulationResult, simulate
 from .solvers.static import StaticResult, solve_static
 from .state import State
 
-__all__ = ["BeamMesh", "GeneralizedAlpha", "Loading", "Model", "SimulationResult", "State",
+__all__ = ["BeamMesh", "EigenModes", "GeneralizedAlpha", "Loading", "Model", "SimulationResult", "State",
            "StaticResult", "beam_from_nodes", "build_model", "eigen_modes",
            "natural_frequencies", "simulate", "solve_static", "state_energies", "straight_beam"]
 __version__ = "0.1.0"

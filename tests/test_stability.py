@@ -122,3 +122,47 @@ def test_exceeds_agrees_with_the_dense_eigenvalues():
     assert stability.exceeds(kb, mb, below)
     assert not stability.exceeds(kb, mb, above)
     assert stability.zero_modes(sp.csr_matrix(k - lam[0] * m), sp.csr_matrix(m), 1e-9) == 1
+
+
+# a slender steel column, clamped at x = 0, compressed by a tip force along -x
+COL_L, COL_E, COL_B = 2.0, 2.07e11, 0.02
+COLUMN = dict(length=COL_L, n_elements=16, youngs_modulus=COL_E, density=7800.0,
+              area=COL_B**2, second_moment=COL_B**4 / 12)
+P_CR = np.pi**2 * COL_E * COL_B**4 / 12 / (4 * COL_L**2)  # Euler, clamped-free [N]
+
+
+def _compressed(model, factor):
+    st = am.solve_static(model, forces={-1: (-factor * P_CR, 0.0)})
+    assert st.success, st.message
+    return st, am.eigen_modes(model, 2, about=st)
+
+
+@pytest.mark.parametrize("factor", [0.5, 0.99, 1.01, 1.5])
+def test_column_is_reported_unstable_beyond_the_euler_load(factor):
+    model = am.straight_beam("beam2d", **COLUMN)
+    st, modes = _compressed(model, factor)
+    omega, shapes = modes  # still unpacks as (omega, shapes)
+    assert shapes.shape == (2, model.n_nodes, 2)
+    assert modes.stable == st.stable == (factor < 1.0)
+    if factor < 1.0:
+        assert np.all(np.isfinite(omega)) and omega[0] > 0.0
+    else:  # an unstable mode has no real frequency: nan, not a rigid-body 0
+        assert np.isnan(omega[0]) and modes.omega_squared[0] < 0.0
+        assert np.isfinite(omega[1])
+    # omega_1^2 (P) ~ omega_1^2 (0) (1 - P / P_cr) is a one-mode (Rayleigh)
+    # estimate; measured deviation 0.020 at 0.5 and 0.071 at 1.5 P_cr
+    w0 = am.eigen_modes(model, 1).omega_squared[0]
+    assert modes.omega_squared[0] / w0 == pytest.approx(1.0 - factor, abs=0.1)
+
+
+def test_first_omega_squared_crosses_zero_at_the_euler_load():
+    model = am.straight_beam("beam2d", **COLUMN)
+    lo, hi = 0.999, 1.001
+    w_lo = _compressed(model, lo)[1].omega_squared[0]
+    w_hi = _compressed(model, hi)[1].omega_squared[0]
+    assert w_lo > 0.0 > w_hi
+    crossing = lo + (hi - lo) * w_lo / (w_lo - w_hi)
+    # the discrete extensible column buckles at Euler's load up to the
+    # shortening P/EA ~ 2e-5 and the h^4 element error (measured crossing
+    # 1.00002 P_cr); 1e-4
+    assert crossing == pytest.approx(1.0, abs=1e-4)
