@@ -11,7 +11,7 @@ coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
 """
 from .loads import Loading
 from .mesh import BeamMesh
-from .model import Model, beam_from_nodes, build_model, straight_beam
+from .model import CurvedReferenceWarning, Model, beam_from_nodes, build_model, straight_beam
 from .postprocess import state_energies
 from .solvers.dynamics import GeneralizedAlpha
 from .solvers.eigen import EigenModes, eigen_modes, natural_frequencies
@@ -19,7 +19,8 @@ from .solvers.simulate import SimulationResult, simulate
 from .solvers.static import StaticResult, solve_static
 from .state import State
 
-__all__ = ["BeamMesh", "EigenModes", "GeneralizedAlpha", "Loading", "Model", "SimulationResult", "State",
-           "StaticResult", "beam_from_nodes", "build_model", "eigen_modes",
-           "natural_frequencies", "simulate", "solve_static", "state_energies", "straight_beam"]
+__all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "GeneralizedAlpha", "Loading",
+           "Model", "SimulationResult", "State", "StaticResult", "beam_from_nodes",
+           "build_model", "eigen_modes", "natural_frequencies", "simulate", "solve_static",
+           "state_energies", "straight_beam"]
 __version__ = "0.1.0"

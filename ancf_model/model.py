@@ -5,6 +5,7 @@ tables of shape-function derivatives per element, reference strains,
 the constant mass matrix and the gravity / line-load maps, the support map
 ``q = q_fixed + T z`` and the reduced assembly pattern.
 """
+import warnings
 from dataclasses import dataclass
 from types import ModuleType
 
@@ -16,6 +17,17 @@ from .elements import KERNELS, STRAIN_MODELS
 from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING, BeamElement, axial_strain, hermite
 from .mesh import BeamMesh, mesh_from_nodes, straight_mesh
 from .quadrature import gauss_unit
+
+class CurvedReferenceWarning(UserWarning):
+    """A curved ``beam3d`` reference: no out-of-plane bending stiffness.
+
+    The 3D element is a cable without torsion; its bending energy
+    ``EI/2 (|k| - |k0|)^2`` sees only the magnitude of the curvature, so a
+    curved reference has two zero-stiffness modes per element (bending out
+    of the plane of curvature).  That is the correct limit of a curved rod
+    whose torsional stiffness vanishes, not a defect of the discretisation.
+    """
+
 
 _MASS = np.array([[156, 22, 54, -13], [22, 4, 13, -3], [54, 13, 156, -22], [-13, -3, -22, 4]])
 _MASS_POW = np.array([[0, 1, 0, 1], [1, 2, 1, 2], [0, 1, 0, 1], [1, 2, 1, 2]])
@@ -221,6 +233,12 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     # a curvature below 1e-9 / l is round-off of a straight reference: make it
     # exactly zero, so that the 3D energy is the smooth |k|^2 / 2 there
     k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)
+    if dim == 3 and np.any(k0 != 0.0):
+        warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
+                      "(a cable without torsion: two zero-stiffness modes per element); "
+                      "static solves may find out-of-plane instabilities, and loads out "
+                      "of the plane of curvature meet no bending resistance",
+                      CurvedReferenceWarning, stacklevel=3)
     target, coef, q_fixed = dofs.reduction(q0, dim, supports)
     T = dofs.reduction_matrix(target, coef)
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])

@@ -12,6 +12,10 @@ import ancf_model as am
 from ancf_model import assembly
 from ancf_model.loads import torque_force, torque_stiffness
 
+# the curved beam3d cases check element properties, not the (documented,
+# warned) missing out-of-plane stiffness: see tests/test_curved3d.py
+pytestmark = pytest.mark.filterwarnings("ignore::ancf_model.CurvedReferenceWarning")
+
 CASES = [(el, strain, curved) for el in ("beam2d", "beam3d")
          for strain in ("elastic-line", "green") for curved in (False, True)]
 
