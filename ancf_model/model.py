@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import assembly, dofs
+from .validation import count, positive, vector
 from .elements import KERNELS, STRAIN_MODELS
 from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING, BeamElement, axial_strain, hermite
 from .mesh import BeamMesh, mesh_from_nodes, straight_mesh
@@ -136,30 +137,6 @@ class Model:
         return x[:, 0], x[:, 1]
 
 
-def _check_positive(name: str, value, unit: str, allow_zero: bool = False) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number [{unit}], got {value!r}") from None
-    ok = np.isfinite(x) and (x >= 0.0 if allow_zero else x > 0.0)
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be finite and {bound} [{unit}], got {value!r}")
-    return x
-
-
-def _check_vector(name: str, value, dim: int, nonzero: bool = False) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a sequence of {dim} numbers, got {value!r}") from None
-    if v.shape != (dim,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} must be {dim} finite numbers, got {value!r}")
-    if nonzero and not np.any(v != 0.0):
-        raise ValueError(f"{name} must be a non-zero vector, got {value!r}")
-    return v
-
-
 def _supports(root: str, supports, n_nodes: int) -> dict:
     if root not in dofs.SUPPORTS:
         raise ValueError(f"root must be one of {dofs.SUPPORTS}, got {root!r}")
@@ -218,11 +195,11 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     if strain not in STRAIN_MODELS:
         raise ValueError(f"strain must be one of {STRAIN_MODELS}, got {strain!r}")
     kern = KERNELS[element]
-    mat = dict(youngs_modulus=_check_positive("youngs_modulus", youngs_modulus, "Pa"),
-               density=_check_positive("density", density, "kg/m^3"),
-               area=_check_positive("area", area, "m^2"),
-               second_moment=_check_positive("second_moment", second_moment, "m^4"),
-               damping=_check_positive("damping", damping, "s", allow_zero=True))
+    mat = dict(youngs_modulus=positive("youngs_modulus", youngs_modulus, "Pa"),
+               density=positive("density", density, "kg/m^3"),
+               area=positive("area", area, "m^2"),
+               second_moment=positive("second_moment", second_moment, "m^4"),
+               damping=positive("damping", damping, "s", allow_zero=True))
     dim = kern.ELEMENT.dim
     q0 = mesh.coordinates()
     tab = _tables(mesh)
@@ -302,14 +279,12 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
         Further supports ``node -> kind`` (0-based, -1 the tip).
     """
     dim = _element_dim(element)
-    length = _check_positive("length", length, "m")
-    if isinstance(n_elements, bool) or not isinstance(n_elements, (int, np.integer)) \
-            or n_elements < 1:
-        raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
-    origin = _check_vector("origin", np.zeros(dim) if origin is None else origin, dim)
+    length = positive("length", length, "m")
+    n_elements = count("n_elements", n_elements, 1)
+    origin = vector("origin", np.zeros(dim) if origin is None else origin, dim)
     unit = np.eye(dim)[0] if direction is None else direction
-    direction = _check_vector("direction", unit, dim, nonzero=True)
-    mesh = straight_mesh(length, int(n_elements), origin, direction)
+    direction = vector("direction", unit, dim, nonzero=True)
+    mesh = straight_mesh(length, n_elements, origin, direction)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
                        _supports(root, supports, mesh.n_nodes), strain, damping)
 

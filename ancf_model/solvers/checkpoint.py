@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 from ..state import State
+from ..validation import count, shown
 from . import timegrid
 
 FORMAT = "ancf_model.GeneralizedAlpha/1"
@@ -46,12 +47,6 @@ def get_state(integ) -> dict:
             "rho_inf": integ.rho_inf, **{k: getattr(integ, k) for k in _COUNTERS}}
 
 
-def _shown(value) -> str:
-    """``repr(value)``, shortened to 80 characters for messages."""
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
-
-
 def _array(d, key, size):
     try:
         x = np.array(d[key], dtype=float)
@@ -71,31 +66,27 @@ def _scalar(d, key, low=-math.inf, high=math.inf, allowed="a finite number"):
     except OverflowError:  # an integer beyond the float range
         x = math.nan
     if not (math.isfinite(x) and low <= x <= high):
-        raise ValueError(f"state field {key!r} must be {allowed}, got {_shown(v)}")
+        raise ValueError(f"state field {key!r} must be {allowed}, got {shown(v)}")
     return x
 
 
 def _count(d, key):
-    v = d[key]
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 0 <= v <= _MAX_COUNT:
-        raise ValueError(f"state field {key!r} must be an integer in [0, 2**63 - 1], "
-                         f"got {_shown(v)}")
-    return int(v)
+    return count(f"state field {key!r}", d[key], 0, _MAX_COUNT, "2**63 - 1")
 
 
 def _check_fields(model, d):
     if not isinstance(d, dict):
         raise ValueError(f"state must be a dict, got {type(d).__name__}")
     if d.get("format") != FORMAT:
-        raise ValueError(f"state format must be {FORMAT!r}, got {_shown(d.get('format'))}")
+        raise ValueError(f"state format must be {FORMAT!r}, got {shown(d.get('format'))}")
     missing, unknown = sorted(FIELDS - set(d)), sorted(map(str, set(d) - FIELDS))
     if missing or unknown:
-        what = [f"is missing fields {_shown(missing)}"] if missing else []
-        what += [f"has unknown fields {_shown(unknown)}"] if unknown else []
+        what = [f"is missing fields {shown(missing)}"] if missing else []
+        what += [f"has unknown fields {shown(unknown)}"] if unknown else []
         raise ValueError(f"state {' and '.join(what)}; the fields are {sorted(FIELDS)}")
     if d["element"] != model.element.name or type(d["n_dof"]) is not int \
             or d["n_dof"] != model.n_dof:
-        raise ValueError(f"state is for {_shown(d['element'])} with {_shown(d['n_dof'])} "
+        raise ValueError(f"state is for {shown(d['element'])} with {shown(d['n_dof'])} "
                          f"DOFs, not {model.element.name!r} with {model.n_dof} DOFs")
 
 

@@ -32,6 +32,7 @@ from .. import assembly
 from ..loads import Loading, torque_force
 from ..postprocess import energies, reactions
 from ..state import State
+from ..validation import count, finite_array, positive
 from . import checkpoint, timegrid
 from .linear import BandedFactor
 
@@ -47,22 +48,6 @@ def coefficients(rho_inf: float) -> tuple[float, float, float, float]:
     af = rho_inf / (rho_inf + 1.0)
     gamma = 0.5 - am + af
     return am, af, gamma, 0.25 * (1.0 - am + af) ** 2
-
-
-def _positive(name, value, unit):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number [{unit}], got {value!r}") from None
-    if not (math.isfinite(x) and x > 0.0):
-        raise ValueError(f"{name} must be finite and > 0 [{unit}], got {value!r}")
-    return x
-
-
-def _count(name, value, low):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 class GeneralizedAlpha:
@@ -106,20 +91,21 @@ class GeneralizedAlpha:
                  torques=None, distributed=None, t0=0.0, q0=None, v0=None,
                  newton_tol=1e-10, max_iter=20, max_halvings=10):
         self.model = model
-        self.h_max = _positive("h_max", h_max, "s")
+        self.h_max = positive("h_max", h_max, "s")
         if not isinstance(rho_inf, (int, float, np.floating)) or not 0.0 <= rho_inf <= 1.0:
             raise ValueError(f"rho_inf must be a number in [0, 1], got {rho_inf!r}")
         self.rho_inf = float(rho_inf)
-        self.newton_tol = _positive("newton_tol", newton_tol, "1")
-        self.max_iter = _count("max_iter", max_iter, 2)
-        self.max_halvings = _count("max_halvings", max_halvings, 0)
+        self.newton_tol = positive("newton_tol", newton_tol, "1")
+        self.max_iter = count("max_iter", max_iter, 2)
+        self.max_halvings = count("max_halvings", max_halvings, 0)
         if not math.isfinite(float(t0)):
             raise ValueError(f"t0 must be finite [s], got {t0!r}")
         self.loading = Loading(model, gravity, forces, torques, distributed)
         self._mass_band = assembly.banded(model, model.mass_elements)
-        q = self._vector("q0", model.q0 if q0 is None else q0)
+        q = finite_array("q0", model.q0 if q0 is None else q0, model.n_dof)
         q = model.expand(model.reduce(q - model.q_fixed))
-        v = model.T @ model.reduce(self._vector("v0", np.zeros(model.n_dof) if v0 is None else v0))
+        v = model.T @ model.reduce(finite_array("v0", np.zeros(model.n_dof) if v0 is None else v0,
+                                             model.n_dof))
         self._factor, self._factor_q, self._factor_h = None, None, 0.0
         self._load_cache = None
         self._loads_now = (float(t0),) + self.loading.nodal_at(float(t0))
@@ -127,13 +113,6 @@ class GeneralizedAlpha:
         self.work = 0.0
         self.status, self.message = "running", None
         self.n_steps = self.n_newton = self.n_factorizations = self.n_rejected = 0
-
-    def _vector(self, name, value):
-        x = np.array(value, dtype=float)
-        if x.shape != (self.model.n_dof,) or not np.all(np.isfinite(x)):
-            raise ValueError(f"{name} must be a finite array of shape ({self.model.n_dof},), "
-                             f"got shape {x.shape}")
-        return x
 
     def _initial_acceleration(self, q, v):
         _, f, m = self._loads_now
@@ -338,7 +317,7 @@ class GeneralizedAlpha:
         """
         t0, t = self.state.t, timegrid.target(t, self.state.t)
         if max_steps is not None:
-            max_steps = _count("max_steps", max_steps, 1)
+            max_steps = count("max_steps", max_steps, 1)
         if t == t0:
             return True
         n, h_min, problem = timegrid.plan(t0, t, self.h_max, max_steps)

@@ -12,6 +12,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .. import assembly
+from ..validation import count
 from . import stability
 
 
@@ -43,13 +44,11 @@ class EigenModes(tuple):
 
 
 def _check(model, n_modes, q):
-    if isinstance(n_modes, bool) or not isinstance(n_modes, (int, np.integer)) \
-            or not 1 <= n_modes <= model.n_red:
-        raise ValueError(f"n_modes must be an integer in [1, {model.n_red}], got {n_modes!r}")
+    n_modes = count("n_modes", n_modes, 1, model.n_red)
     q = model.q0 if q is None else np.asarray(getattr(q, "q", q), dtype=float)
     if q.shape != (model.n_dof,) or not np.all(np.isfinite(q)):
         raise ValueError(f"about must be a StaticResult or ({model.n_dof},) coordinates")
-    return int(n_modes), q
+    return n_modes, q
 
 
 def eigen_modes(model, n_modes: int = 4, about=None):

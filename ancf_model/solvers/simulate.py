@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..validation import count, positive
 from .dynamics import GeneralizedAlpha
 
 
@@ -47,10 +48,7 @@ class SimulationResult:
 
 
 def _grid(t_end, dt):
-    for name, value in (("t_end", t_end), ("dt", dt)):
-        if not isinstance(value, (int, float, np.floating)) or not math.isfinite(value) \
-                or value <= 0:
-            raise ValueError(f"{name} must be a positive number [s], got {value!r}")
+    t_end, dt = positive("t_end", t_end, "s"), positive("dt", dt, "s")
     n = max(1, math.ceil(t_end / dt * (1.0 - 1e-12)))
     return np.minimum(np.arange(n + 1) * dt, t_end)[:n + 1].copy(), n
 
@@ -85,9 +83,7 @@ def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=
         the arrays end at the last successful output time.
     """
     times, n = _grid(t_end, dt)
-    if isinstance(save_every, bool) or not isinstance(save_every, (int, np.integer)) \
-            or save_every < 1:
-        raise ValueError(f"save_every must be an integer >= 1, got {save_every!r}")
+    save_every = count("save_every", save_every, 1)
     integ = GeneralizedAlpha(model, h_max=dt * (1.0 + 1e-9), rho_inf=rho_inf, gravity=gravity,
                              forces=forces, torques=torques, distributed=distributed,
                              q0=q0, v0=v0, **options)

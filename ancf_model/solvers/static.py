@@ -39,6 +39,7 @@ from scipy.sparse.linalg import splu
 
 from .. import assembly
 from ..loads import Loading, torque_stiffness
+from ..validation import count, finite_array, positive
 from . import stability
 from .linear import BandedFactor
 
@@ -198,12 +199,6 @@ def _singular_message(model, tangent, mass, err):
     return f"the tangent is singular: the model has {what}{hint} ({err})"
 
 
-def _check_int(name, value, low):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-    return int(value)
-
-
 def solve_static(model, forces=None, torques=None, gravity=None, distributed=None, *,
                  n_increments: int = 1, max_iter: int = 30, tol: float = 1e-10,
                  max_cuts: int = 30, q_start=None) -> StaticResult:
@@ -239,11 +234,10 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
         ``success=False`` with a message when the load cannot be carried;
         numerical failure never raises.
     """
-    n_increments = _check_int("n_increments", n_increments, 1)
-    max_iter = _check_int("max_iter", max_iter, 1)
-    max_cuts = _check_int("max_cuts", max_cuts, 0)
-    if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be a positive number, got {tol!r}")
+    n_increments = count("n_increments", n_increments, 1)
+    max_iter = count("max_iter", max_iter, 1)
+    max_cuts = count("max_cuts", max_cuts, 0)
+    tol = positive("tol", tol, "1")
     if callable(forces) or callable(torques):
         raise ValueError("forces and torques must be constant for solve_static, got a callable")
     loading = Loading(model, gravity, forces, torques, distributed)
@@ -283,8 +277,5 @@ def _stable(model, loading, q, lam, mass) -> bool:
 
 
 def _start(model, q_start):
-    q = np.asarray(q_start, dtype=float)
-    if q.shape != (model.n_dof,) or not np.all(np.isfinite(q)):
-        raise ValueError(f"q_start must be a finite array of shape ({model.n_dof},), "
-                         f"got shape {q.shape}")
+    q = finite_array("q_start", q_start, model.n_dof)
     return model.expand(model.reduce(q - model.q_fixed))
