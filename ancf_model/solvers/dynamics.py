@@ -126,20 +126,21 @@ class GeneralizedAlpha:
                 - ld.gravity_force - ld.applied(q, forces, torques))
 
     def _dynamic_residual(self, nodal, v, ext, torques):
-        """Negative residual ``ext + Q_T - M acc - Q_int`` (time-loop hot path).
+        """Residual ``r = M acc + Q_int - Q_ext`` at the averaged state (hot path).
 
         ``nodal`` holds the averaged ``[q | acc]`` rows, ``ext`` the
         torque-free external force; ``v`` (damping) and ``torques`` may be
-        None when they vanish.
+        None when they vanish.  (The sign convention of
+        :mod:`ancf_model.elements.base`; Newton solves ``S dz = -r``.)
         """
         mdl = self.model
-        r = ext - assembly.fused_force(mdl, nodal)
+        r = assembly.fused_force(mdl, nodal) - ext
         if v is not None or torques is not None:
             q = nodal[:, :mdl.dim].ravel()
             if v is not None:
-                r -= assembly.scatter(mdl, assembly.damping_kernels(mdl, q, v)[0])
+                r += assembly.scatter(mdl, assembly.damping_kernels(mdl, q, v)[0])
             if torques is not None:
-                r += torque_force(mdl, q, torques)
+                r -= torque_force(mdl, q, torques)
         return r
 
     @property
@@ -230,7 +231,8 @@ class GeneralizedAlpha:
                     self._factorize(nodal[:, :d].ravel(), h)
                     fresh, prev = True, None
                 r = self._dynamic_residual(nodal, vm, ext, torques)
-                dz = self._factor.solve(r[free] if free is not None else mdl.reduce(r))
+                # -solve(r) == solve(-r) bit for bit: IEEE rounding is sign-symmetric
+                dz = -self._factor.solve(r[free] if free is not None else mdl.reduce(r))
             except np.linalg.LinAlgError as err:
                 self.message = f"iteration matrix is singular at t = {s.t:.9g} s ({err})"
                 return None, None
