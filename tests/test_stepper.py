@@ -179,3 +179,39 @@ def test_a_state_saved_while_a_refactorization_is_due_continues_identically():
     a.step_to(0.08)
     b.step_to(0.08)
     assert same_state(a, b)
+
+
+def _time_loads():
+    return dict(forces=lambda t: {-1: (0.3 * np.sin(40.0 * t), 0.1)},
+                torques=lambda t: {-1: 0.02 * np.cos(30.0 * t)})
+
+
+def test_rollback_keeps_both_time_functions_and_repeats_bit_for_bit():
+    integ = stepper(**_time_loads())
+    integ.step_to(0.02)
+    saved = integ.get_state()
+    integ.step_to(0.05)
+    reference = (integ.state.q.copy(), integ.state.v.copy(), integ.work)
+    integ.set_state(saved)
+    assert integ.loading.time_dependent  # neither callable was dropped
+    integ.step_to(0.05)
+    assert np.array_equal(integ.state.q, reference[0])
+    assert np.array_equal(integ.state.v, reference[1]) and integ.work == reference[2]
+
+
+def test_restored_constant_loads_are_the_saved_values_at_the_state_time():
+    loads = _time_loads()
+    integ = stepper(**loads)
+    integ.step_to(0.02)
+    saved = integ.get_state()
+    fresh = stepper()  # no time functions: it holds the loads of t = 0.02 s
+    fresh.set_state(saved)
+    f, m = fresh.loading.nodal_at(1.0)
+    np.testing.assert_array_equal(f[-1], [0.3 * np.sin(40.0 * 0.02), 0.1])
+    assert m[-1] == 0.02 * np.cos(30.0 * 0.02) and not np.any(m[:-1])
+    # and steps as an integrator built with those constant loads
+    const = stepper(forces={-1: tuple(f[-1])}, torques={-1: float(m[-1])})
+    const.set_state(saved)
+    fresh.step_to(0.03)
+    const.step_to(0.03)
+    assert same_state(fresh, const)

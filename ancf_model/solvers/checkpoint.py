@@ -5,6 +5,14 @@ be written as JSON or raw floats; restoring it never executes anything.
 Restoring recomputes the factorization of the iteration matrix from the
 saved point ``(factor_q, factor_h)``, so a restored integrator continues
 bit-identically.
+
+Loads: ``forces`` and ``torques`` are the nodal loads held at the state's
+time ``t``.  Restoring sets them as the integrator's constant loads; time
+functions ``forces(t)``/``torques(t)`` given to the integrator are
+configuration, not data (a state cannot carry a callable), and both stay:
+they define the loads after ``t``, so a rollback of an integrator with
+time functions repeats its steps bit for bit, and an integrator without
+them holds the saved values.
 """
 import math
 
@@ -140,8 +148,8 @@ def restore(integ, data) -> None:
              integ.rho_inf) = saved
     integ._factor, integ._factor_q, integ._factor_h = factor, d["factor_q"], d["factor_h"]
     integ.h_max, integ.rho_inf, integ.work = d["h_max"], d["rho_inf"], d["work"]
-    integ.loading.set_forces(d["forces"])
-    integ.loading.torques = d["torques"]
+    # the constant loads; time functions forces(t), torques(t) stay (module docstring)
+    integ.loading.forces, integ.loading.torques = d["forces"], d["torques"]
     integ.state = State(d["t"], d["q"], d["v"], d["a"])
     integ._loads_now = (d["t"], d["forces"], d["torques"])
     for k in _COUNTERS:

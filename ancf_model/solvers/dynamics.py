@@ -62,7 +62,8 @@ class GeneralizedAlpha:
         Spectral radius at infinite frequency, in [0, 1]; 1 = no dissipation.
     gravity, forces, torques, distributed
         Loads, see :class:`ancf_model.loads.Loading`.  Callables of time are
-        allowed for ``forces``/``torques`` but are not part of the saved state.
+        allowed for ``forces``/``torques``; the saved state holds their values
+        at its time, and :meth:`set_state` keeps the callables.
     t0 : float
         Initial time [s].
     q0, v0 : ndarray, shape (n_dof,), optional
@@ -376,6 +377,8 @@ class GeneralizedAlpha:
     def set_state(self, data: dict) -> None:
         """Restore a state from :meth:`get_state`; ValueError if malformed.
 
-        Nothing is changed when the data are refused.
+        Nothing is changed when the data are refused.  The saved loads become
+        the constant loads; time functions ``forces(t)``, ``torques(t)`` of
+        this integrator stay in force (see :mod:`.checkpoint`).
         """
         checkpoint.restore(self, data)
