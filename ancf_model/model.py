@@ -107,6 +107,16 @@ class Model:
                   doc="Bending stiffness [N m^2].")
     mass = property(lambda self: self.density * self.area * self.length, doc="Mass [kg].")
 
+    def __repr__(self) -> str:
+        """One line: element, strain, sizes, material [SI] and supports."""
+        extra = f", damping={self.damping:.3g} s" if self.damping else ""
+        shape = ", curved" if self.hot["curved"] else ""
+        return (f"Model({self.element.name}, {self.strain}{shape}, {self.n_elements} elements, "
+                f"{self.n_nodes} nodes, {self.n_dof} DOF ({self.n_red} free), "
+                f"L={self.length:.6g} m, E={self.youngs_modulus:.3g} Pa, "
+                f"rho={self.density:.6g} kg/m^3, A={self.area:.3g} m^2, "
+                f"I={self.second_moment:.3g} m^4{extra}, supports={dict(self.supports)})")
+
     def gravity_force(self, gravity) -> np.ndarray:
         """Generalized gravity force ``Q_g = int rho A S^T g dx`` [N], (n_dof,)."""
         return self.density * self.area * (self.line_map @ np.asarray(gravity, dtype=float))

@@ -1,0 +1,34 @@
+"""The Model object: its short repr and the ``supports=`` argument."""
+import warnings
+
+import numpy as np
+import pytest
+
+import ancf_model as am
+
+STEEL = dict(youngs_modulus=2.07e11, density=7800.0, area=0.01, second_moment=0.1**4 / 12)
+
+
+def test_repr_is_one_short_line_with_the_essentials():
+    model = am.straight_beam("beam2d", length=2.0, n_elements=16, **STEEL)
+    text = repr(model)
+    # was 128 KB (every array) before issue 6; one line of about 170 characters now
+    assert len(text) < 300 and "\n" not in text
+    for part in ("Model(beam2d", "elastic-line", "16 elements", "17 nodes", "68 DOF (65 free)",  # clamped: r fixed, slope length free
+                 "L=2 m", "E=2.07e+11 Pa", "rho=7800 kg/m^3", "A=0.01 m^2", "I=8.33e-06 m^4",
+                 "supports={0: 'clamped'})"):
+        assert part in text, (part, text)
+    assert "damping" not in text and str(model) == text
+
+
+def test_repr_names_damping_curvature_and_extra_supports():
+    th = np.linspace(0.0, 1.0, 5)
+    pos = np.stack((np.sin(th), 1.0 - np.cos(th), 0.0 * th), axis=1)
+    slo = np.stack((np.cos(th), np.sin(th), 0.0 * th), axis=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", am.CurvedReferenceWarning)
+        model = am.beam_from_nodes("beam3d", pos, slo, damping=1e-3, root="pinned",
+                                   supports={-1: "pinned"}, strain="green", **STEEL)
+    text = repr(model)
+    assert text.startswith("Model(beam3d, green, curved, 4 elements, 5 nodes, 30 DOF (24 free)")
+    assert "damping=0.001 s" in text and "supports={0: 'pinned', 4: 'pinned'})" in text
