@@ -24,6 +24,7 @@ import logging
 import math
 import sys
 import threading
+import warnings
 from pathlib import Path
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
@@ -76,10 +77,12 @@ class AncfBeamSlave(Fmi2Slave):
         self._bundled = {}
         self._pystate = None  # outcome of the pythonfmu work-around, for debugging
         self._refused, self._repeated_refusal = None, False  # see terminated()
+        self._mode = "instantiated"  # -> "initialization" -> "initialized" -> "terminated"
         for spec in config["variables"]:
             self._register(spec)
         if not self._native:
             self._fix_pythonfmu()
+        self._libraries()  # a missing numpy or scipy is refused here, not later
 
     # ----------------------------------------------------------------- set-up helpers
     @classmethod
@@ -247,41 +250,57 @@ class AncfBeamSlave(Fmi2Slave):
         for var, value in zip(self._variables(vrs, kind, True), values):
             var.setter(cast(value))
 
-    def get_real(self, vrs):
-        return self._guarded("fmi2GetReal", self._get, vrs, "Real", float)
+    def _access(where, kind, cast, setting):  # noqa: N805 - builds the methods below
+        if setting:
+            def method(self, vrs, values):
+                self._guarded(where, self._set, vrs, values, kind, cast)
+        else:
+            def method(self, vrs):
+                return self._guarded(where, self._get, vrs, kind, cast)
+        method.__name__ = f"{'set' if setting else 'get'}_{kind.lower()}"
+        return method
 
-    def get_integer(self, vrs):
-        return self._guarded("fmi2GetInteger", self._get, vrs, "Integer", int)
-
-    def get_boolean(self, vrs):
-        return self._guarded("fmi2GetBoolean", self._get, vrs, "Boolean", bool)
-
-    def get_string(self, vrs):
-        return self._guarded("fmi2GetString", self._get, vrs, "String", str)
-
-    def set_real(self, vrs, values):
-        self._guarded("fmi2SetReal", self._set, vrs, values, "Real", float)
-
-    def set_integer(self, vrs, values):
-        self._guarded("fmi2SetInteger", self._set, vrs, values, "Integer", int)
-
-    def set_boolean(self, vrs, values):
-        self._guarded("fmi2SetBoolean", self._set, vrs, values, "Boolean", bool)
-
-    def set_string(self, vrs, values):
-        self._guarded("fmi2SetString", self._set, vrs, values, "String", str)
+    get_real = _access("fmi2GetReal", "Real", float, False)
+    get_integer = _access("fmi2GetInteger", "Integer", int, False)
+    get_boolean = _access("fmi2GetBoolean", "Boolean", bool, False)
+    get_string = _access("fmi2GetString", "String", str, False)
+    set_real = _access("fmi2SetReal", "Real", float, True)
+    set_integer = _access("fmi2SetInteger", "Integer", int, True)
+    set_boolean = _access("fmi2SetBoolean", "Boolean", bool, True)
+    set_string = _access("fmi2SetString", "String", str, True)
+    del _access
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._guarded("fmi2SetupExperiment", self._setup_experiment, start_time)
+
+    def _setup_experiment(self, start_time):
+        self._in_mode("instantiated", "fmi2SetupExperiment")
         self._start_time = float(start_time)
         self._preview = None
 
-    def enter_initialization_mode(self):
-        self._guarded("fmi2EnterInitializationMode", self._not_initialized)
-
-    def _not_initialized(self):
+    def _in_mode(self, mode, call):
+        """Refuse ``call`` unless the FMU is in ``mode`` (FMI 2.0 calling sequence)."""
+        if self._mode == mode:
+            return
         if self._initialized:
-            raise ValueError(f"the FMU is already initialized (at t = "
+            raise ValueError(f"{call}: the FMU is already initialized (at t = "
                              f"{self._runtime.time!r} s); call fmi2Reset to start again")
+        raise ValueError(f"{call} is not allowed in the FMU's state {self._mode!r} "
+                         f"(allowed in {mode!r})")
+
+    def enter_initialization_mode(self):
+        self._guarded("fmi2EnterInitializationMode", self._enter)
+
+    def _enter(self):
+        self._in_mode("instantiated", "fmi2EnterInitializationMode")
+        self._mode = "initialization"
+
+    def terminate(self):
+        self._guarded("fmi2Terminate", self._terminate)
+
+    def _terminate(self):
+        if self._initialized:
+            self._mode = "terminated"
 
     def exit_initialization_mode(self):
         self._guarded("fmi2ExitInitializationMode", self._initialize)
@@ -291,13 +310,21 @@ class AncfBeamSlave(Fmi2Slave):
         return self._runtime.time if self._initialized else self._start_time
 
     def _initialize(self):
-        self._not_initialized()
+        self._in_mode("initialization", "fmi2ExitInitializationMode")
         beam, _, _ = self._libraries()
         problems = beam.check_parameters(self._param_specs, self._params)
         if problems:
             raise ValueError("; ".join(problems))
-        self._runtime = self._new_runtime(self._params, self._inputs, self._start_time)
-        self._initialized = True
+        with warnings.catch_warnings(record=True) as caught:  # not on the host's stderr
+            warnings.simplefilter("always")
+            try:
+                runtime = self._new_runtime(self._params, self._inputs, self._start_time)
+            except (ArithmeticError, type(self)._linalg_error()) as exc:
+                raise ValueError(f"the parameters give a model that cannot be computed "
+                                 f"({exc}): are their magnitudes physical?") from None
+        for warning in caught:
+            self.log(f"{warning.category.__name__}: {warning.message}", Fmi2Status.warning)
+        self._runtime, self._initialized, self._mode = runtime, True, "initialized"
         self._preview = None
         self.log(f"initialized: {self._config['element']}, {self._config['n_elements']} "
                  f"elements, t = {self._start_time!r} s, internal step <= "
@@ -331,7 +358,16 @@ class AncfBeamSlave(Fmi2Slave):
         self.log(f"doStep refused: {message}", Fmi2Status.discard)
         return False
 
+    @staticmethod
+    def _linalg_error():
+        import numpy
+
+        return numpy.linalg.LinAlgError
+
     def _step(self, current_time, step_size):
+        if self._mode == "terminated":
+            raise ValueError("the FMU was terminated (fmi2Terminate); call fmi2Reset to "
+                             "start again")
         if not self._initialized:
             return self._refuse("the FMU is not initialized (call "
                                 "fmi2ExitInitializationMode first)")
@@ -352,64 +388,25 @@ class AncfBeamSlave(Fmi2Slave):
         return True
 
     # -------------------------------------------------------------------- FMU state
+    # (the bundle's ``states`` module: snapshot, checks, restore)
     def _get_fmu_state(self):
-        return self._guarded("fmi2GetFMUstate", self._snapshot)
-
-    def _snapshot(self):
-        _, codec, _ = self._libraries()
-        integrator, applied = (None, None) if self._runtime is None \
-            else self._runtime.get_state()
-        slave = {"initialized": self._initialized, "parameters": dict(self._params),
-                 "inputs": list(self._inputs), "applied": applied,
-                 "start_time": self._start_time}
-        return codec.Snapshot(self._identity(), slave, integrator)
+        return self._guarded("fmi2GetFMUstate", self._module("states").snapshot, self)
 
     def _set_fmu_state(self, state):
-        self._guarded("fmi2SetFMUstate", self._restore, state)
+        self._guarded("fmi2SetFMUstate", self._module("states").restore, self, state)
 
-    def _restore(self, state):
-        _, codec, _ = self._libraries()
-        if isinstance(state, dict) and set(state) == {"serialized"}:
-            snapshot = self._decode_state(state["serialized"])
-        elif isinstance(state, codec.Snapshot):
-            snapshot = state.copy()
-        else:
-            raise ValueError(f"{type(state).__name__} is not a state of this FMU")
-        params, runtime = self._checked_state(snapshot, self._runtime)
-        slave = snapshot.slave
-        self._params = params
-        self._inputs = [float(x) for x in slave["inputs"]]
-        self._start_time = float(slave["start_time"])
-        self._initialized = slave["initialized"]
-        self._runtime = runtime
-        self._preview = None
-
-    def _checked_state(self, snapshot, runtime):
-        """``(parameters, runtime)`` for the snapshot (see ``runtime.states.checked``)."""
-        return self._module("states").checked(
-            snapshot, identity=self._identity(), specs=self._param_specs,
-            n_inputs=len(self._inputs), runtime=runtime, new_runtime=self._new_runtime)
+    def decode_state(self, size, read):
+        """fmi2DeSerializeFMUstate under the native binary: ``size`` bytes that ``read()``
+        returns are checked now (refused: fmi2Error with the reason; an oversized blob
+        before it is read); returns the snapshot."""
+        return self._guarded("fmi2DeSerializeFMUstate", self._module("states").decoded,
+                             self, size, read)
 
     def state_limit(self):
         """Largest serialized state this FMU can produce [bytes] (refused above it)."""
         beam, _, _ = self._libraries()
         return beam.max_state_bytes(self._config["element"], self._config["n_elements"],
                                     self._params)
-
-    def decode_state(self, size, read):
-        """fmi2DeSerializeFMUstate under the native binary: ``size`` bytes that ``read()``
-        returns are checked now (refused: fmi2Error with the reason; an oversized blob
-        before it is read); returns the snapshot."""
-        return self._guarded("fmi2DeSerializeFMUstate", self._checked_bytes, size, read)
-
-    def _decode_state(self, data):
-        return self._libraries()[1].decode(data, self.state_limit())
-
-    def _checked_bytes(self, size, read):
-        self._libraries()[1].check_size(size, self.state_limit())
-        snapshot = self._decode_state(read())
-        self._checked_state(snapshot, None)  # a scratch runtime: this one is untouched
-        return snapshot
 
     @staticmethod
     def _fmu_state_to_bytes(state):

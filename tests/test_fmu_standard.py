@@ -236,3 +236,86 @@ def test_instances_in_threads_equal_instances_alone(fmu2d):
     result = run_isolated(THREADS, fmu=str(fmu2d))
     assert result["parallel"] == result["alone"]
     assert len({tuple(v) for v in result["alone"].values()}) == 4  # the forces differ
+
+
+HOSTILE = """
+import ctypes, io, sys
+from fmpy.fmi2 import fmi2FMUstate
+f = H.Fmu(ARGS["fmu"], "a"); f.initialize(); f.run(0.0, 1e-3, 2)
+g = H.Fmu(ARGS["fmu"], "b", unzipdir=f.unzipdir); g.initialize()
+c = f.slave.component
+state = f.slave.getFMUstate()
+out = {"size_null": f.call("fmi2SerializedFMUstateSize", c, state, None),
+       "buffer_null": f.call("fmi2SerializeFMUstate", c, state, None, 100000),
+       "other_instance": g.call("setFMUstate", state),
+       "huge_nvr": f.call("fmi2GetReal", c, (ctypes.c_uint * 1)(0), 2**40,
+                          (ctypes.c_double * 1)()),
+       "null_category": f.call("fmi2SetDebugLogging", c, 1, 1,
+                               (ctypes.c_char_p * 1)(None)),
+       "g_time": g.get(["tip.x"])}
+h = H.Fmu(ARGS["fmu"], "c", unzipdir=f.unzipdir)
+out["exit_without_enter"] = h.call("exitInitializationMode")
+out["enter"] = h.call("enterInitializationMode")
+out["enter_twice"] = h.call("enterInitializationMode")
+out["exit"] = h.call("exitInitializationMode")
+out["setup_after"] = h.call("setupExperiment", None, 5.0, None)
+h.run(0.0, 1e-3, 1)
+out["terminate"] = h.call("terminate")
+out["step_after_terminate"] = h.call("doStep", 1e-3, 1e-3)
+out["reset"] = h.call("reset")
+out["after_reset"] = h.initialize()
+captured, sys.stderr = sys.stderr, io.StringIO()
+x = H.Fmu(ARGS["fmu"], "extreme", unzipdir=f.unzipdir)
+out["extreme"] = x.initialize({"length": 1e308})
+out["stderr"], sys.stderr = sys.stderr.getvalue(), captured
+from fmpy.fmi2 import FMU2Slave
+wrong = FMU2Slave(guid="not-the-guid", unzipDirectory=f.unzipdir,
+                  modelIdentifier=f.md.coSimulation.modelIdentifier, instanceName="w")
+try:
+    wrong.instantiate(callbacks=f._callbacks)
+    out["wrong_guid"] = "instantiated"
+except Exception as exc:
+    out["wrong_guid"] = str(exc)
+out["messages"] = f.messages + g.messages + h.messages + x.messages
+H.emit(out)
+"""
+
+
+@pytest.fixture(scope="module")
+def hostile(fmu2d):
+    return run_isolated(HOSTILE, fmu=str(fmu2d))
+
+
+@pytest.mark.parametrize("key, text", [
+    ("size_null", "fmi2SerializedFMUstateSize: size is NULL"),
+    ("buffer_null", "fmi2SerializeFMUstate: serializedState is NULL"),
+    ("other_instance", "unknown FMU state (freed, or made by another instance)"),
+    ("huge_nvr", "nvr = 1099511627776 is more than"),
+    ("null_category", "fmi2SetDebugLogging: categories[0] is NULL"),
+    ("exit_without_enter", "fmi2ExitInitializationMode is not allowed in the FMU's "
+                           "state 'instantiated'"),
+    ("enter_twice", "fmi2EnterInitializationMode is not allowed in the FMU's state "
+                    "'initialization'"),
+    ("setup_after", "fmi2SetupExperiment: the FMU is already initialized"),
+    ("step_after_terminate", "the FMU was terminated (fmi2Terminate)"),
+    ("extreme", "are their magnitudes physical?"),
+])
+def test_hostile_calls_are_errors_with_a_reason(hostile, key, text):
+    """Found by an adversarial host: two of these segfaulted (NULL size or buffer), one
+    restored another instance's state silently, the order of calls was not checked."""
+    assert hostile[key] == ERROR
+    assert any(m[0] == ERROR and text in m[2] for m in hostile["messages"]), text
+
+
+def test_the_legal_sequence_around_the_hostile_calls_works(hostile):
+    assert [hostile[k] for k in ("enter", "exit", "terminate", "reset",
+                                 "after_reset")] == [OK] * 5
+    assert hostile["g_time"][0] > 1.1  # b kept its own state (tip.x ~ L = 1.2 m)
+
+
+def test_warnings_of_extreme_parameters_do_not_reach_stderr(hostile):
+    assert "Warning" not in hostile["stderr"]
+
+
+def test_a_wrong_guid_is_refused(hostile):
+    assert hostile["wrong_guid"] != "instantiated"

@@ -14,6 +14,7 @@
 #include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "fmi2Functions.h"
 
@@ -25,8 +26,32 @@ static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status sta
     printf("log %s [%d] %s\n", name, status, message);
 }
 
+/* The guid attribute of <dir>/modelDescription.xml (fmi2Instantiate checks it). */
+static int read_guid(const char *dir, char *guid, size_t size)
+{
+    char path[4096], head[8192];
+    const char *start, *end;
+    size_t n;
+    FILE *f;
+    snprintf(path, sizeof path, "%s/modelDescription.xml", dir);
+    f = fopen(path, "rb");
+    if (!f)
+        return -1;
+    n = fread(head, 1, sizeof head - 1, f);
+    fclose(f);
+    head[n] = '\0';
+    start = strstr(head, "guid=\"");
+    end = start ? strchr(start + 6, '"') : NULL;
+    if (!end || (size_t)(end - start - 6) >= size)
+        return -1;
+    memcpy(guid, start + 6, (size_t)(end - start - 6));
+    guid[end - start - 6] = '\0';
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    char guid[256];
     char lib[4096], res[4096];
     if (argc != 6) {
         fprintf(stderr, "usage: %s dir modelIdentifier steps dt vr\n", argv[0]);
@@ -34,6 +59,10 @@ int main(int argc, char **argv)
     }
     snprintf(lib, sizeof lib, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
     snprintf(res, sizeof res, "file://%s/resources", argv[1]);
+    if (read_guid(argv[1], guid, sizeof guid) != 0) {
+        printf("no guid in %s/modelDescription.xml\n", argv[1]);
+        return 3;
+    }
     void *h = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
     if (!h) {
         printf("dlopen failed: %s\n", dlerror());
@@ -49,7 +78,7 @@ int main(int argc, char **argv)
     SYM(fmi2Terminate);
     SYM(fmi2FreeInstance);
     fmi2CallbackFunctions cb = {logger, calloc, free, NULL, NULL};
-    fmi2Component c = fmi2Instantiate("c_host", fmi2CoSimulation, "", res, &cb,
+    fmi2Component c = fmi2Instantiate("c_host", fmi2CoSimulation, guid, res, &cb,
                                       fmi2False, fmi2True);
     if (!c) {
         printf("fmi2Instantiate failed\n");

@@ -17,11 +17,15 @@
  * unload it at any time after fmi2FreeInstance.
  */
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <wchar.h>
 
 #include "fmi2Functions.h"
@@ -41,6 +45,7 @@ typedef int PyGILState_STATE;
 static struct {
     int loaded;
     int (*IsInitialized)(void);
+    const char *(*GetVersion)(void);
     void (*InitializeEx)(int);
     void (*SetPythonHome)(const wchar_t *); /* deprecated since 3.11: may be absent */
     void *(*EvalSaveThread)(void);
@@ -78,6 +83,7 @@ static int resolve(void *lib)
     int missing = 0;
 #define GET(field, name) *(void **)(&py.field) = find(lib, name, &missing)
     GET(IsInitialized, "Py_IsInitialized");
+    GET(GetVersion, "Py_GetVersion");
     GET(InitializeEx, "Py_InitializeEx");
     *(void **)(&py.SetPythonHome) = dlsym(lib, "Py_SetPythonHome"); /* optional */
     GET(EvalSaveThread, "PyEval_SaveThread");
@@ -101,6 +107,33 @@ static int resolve(void *lib)
     GET(ErrClear, "PyErr_Clear");
 #undef GET
     return missing;
+}
+
+/* Py_InitializeEx ends the process when it cannot find the standard library, so the
+ * home is checked first: <prefix>/lib/pythonX.Y/encodings (or lib64/...) must exist (X.Y
+ * of the loaded libpython).  NULL if it does, else the reason. */
+static const char *check_home(const char *home)
+{
+    static char text[4400];
+    char path[4200];
+    int major = 0, minor = 0;
+    size_t n = strcspn(home, ":");
+    struct stat info;
+    if (!*home)
+        return "PYTHONHOME is not set and this FMU knows no Python home "
+               "(set PYTHONHOME to the Python's sys.base_prefix)";
+    if (sscanf(py.GetVersion(), "%d.%d", &major, &minor) != 2)
+        return "cannot read the version of the loaded libpython";
+    for (int k = 0; k < 2; k++) { /* sys.platlibdir: lib, or lib64 (Fedora) */
+        snprintf(path, sizeof path, "%.*s/%s/python%d.%d/encodings", (int)n, home,
+                 k ? "lib64" : "lib", major, minor);
+        if (stat(path, &info) == 0 && S_ISDIR(info.st_mode))
+            return NULL;
+    }
+    snprintf(text, sizeof text, "the Python home %.*s has no standard library for "
+             "Python %d.%d (%s is missing); set PYTHONHOME to that Python's "
+             "sys.base_prefix", (int)n, home, major, minor, path);
+    return text;
 }
 
 /* Find (or load) libpython and make sure an interpreter runs; NULL or the reason.
@@ -128,10 +161,13 @@ static const char *python_ready_locked(void)
     if (!py.IsInitialized()) {
         static wchar_t home[4096];
         const char *env = getenv("PYTHONHOME");
-        if ((!env || !*env) && *ANCF_PYTHONHOME && py.SetPythonHome &&
-            mbstowcs(home, ANCF_PYTHONHOME, 4095) != (size_t)-1) {
+        const char *prefix = (env && *env) ? env : ANCF_PYTHONHOME;
+        const char *problem = check_home(prefix);
+        if (problem)
+            return problem;
+        if (prefix != env && py.SetPythonHome &&
+            mbstowcs(home, prefix, 4095) != (size_t)-1)
             py.SetPythonHome(home);
-        }
         py.InitializeEx(0);
         py.EvalSaveThread(); /* release the GIL: every call takes it */
     }
@@ -140,11 +176,22 @@ static const char *python_ready_locked(void)
 
 static pthread_mutex_t ready_lock = PTHREAD_MUTEX_INITIALIZER;
 
+/* The mutex serialises threads using this copy of the binary; the flock serialises
+ * copies (every extraction of an FMU loads its own copy): flock conflicts between
+ * separate open() calls, also within one process.  It is held for the start-up only. */
 static const char *python_ready(void)
 {
     const char *problem;
+    int fd;
     pthread_mutex_lock(&ready_lock);
+    fd = open("/proc/self/exe", O_RDONLY | O_CLOEXEC);
+    if (fd >= 0)
+        flock(fd, LOCK_EX);
     problem = python_ready_locked();
+    if (fd >= 0) {
+        flock(fd, LOCK_UN);
+        close(fd);
+    }
     pthread_mutex_unlock(&ready_lock);
     return problem;
 }
@@ -228,12 +275,12 @@ static fmi2Status status_of(Component *comp, PyObject *result, const char *where
  * instantiate from several threads; a module half imported by another thread must not be
  * seen). */
 static const char *BOOT =
-    "def _boot(uri, name, visible, logging_on, log_address, component):\n"
+    "def _boot(uri, guid, name, visible, logging_on, log_address, component):\n"
     "    import sys, threading, types\n"
     "    shared = sys.modules.setdefault('_ancf_fmu_boot', types.ModuleType('_ancf_fmu_boot'))\n"
     "    with shared.__dict__.setdefault('lock', threading.RLock()):\n"
-    "        return _instance(uri, name, visible, logging_on, log_address, component)\n"
-    "def _instance(uri, name, visible, logging_on, log_address, component):\n"
+    "        return _instance(uri, guid, name, visible, logging_on, log_address, component)\n"
+    "def _instance(uri, guid, name, visible, logging_on, log_address, component):\n"
     "    import importlib, importlib.util, json, sys\n"
     "    from pathlib import Path\n"
     "    from urllib.parse import unquote, urlparse\n"
@@ -255,10 +302,10 @@ static const char *BOOT =
     "            del sys.modules[package]\n"
     "            raise\n"
     "    bridge = importlib.import_module(package + '.bridge')\n"
-    "    return bridge.Instance(path, config, name, visible, logging_on, log_address,\n"
-    "                           component)\n"
+    "    return bridge.Instance(path, config, guid, name, visible, logging_on,\n"
+    "                           log_address, component)\n"
     "try:\n"
-    "    instance = _boot(uri, name, visible, logging_on, log_address, component)\n"
+    "    instance = _boot(uri, guid, name, visible, logging_on, log_address, component)\n"
     "except BaseException as exc:\n"
     "    import traceback\n"
     "    error = ''.join(traceback.format_exception_only(type(exc), exc)).strip()\n";
@@ -272,14 +319,16 @@ static int put(PyObject *dict, const char *key, PyObject *value)
 }
 
 /* Run BOOT; the bridge instance (new reference) or NULL with `error` filled. */
-static PyObject *boot(Component *comp, fmi2String uri, fmi2Boolean visible,
-                      fmi2Boolean logging_on, char *error, size_t size)
+static PyObject *boot(Component *comp, fmi2String uri, fmi2String guid,
+                      fmi2Boolean visible, fmi2Boolean logging_on, char *error,
+                      size_t size)
 {
     PyObject *globals = py.DictNew(), *result, *instance = NULL, *text;
     int failed = !globals;
     if (!failed) {
         failed |= put(globals, "__builtins__", py.ImportModule("builtins"));
         failed |= put(globals, "uri", py.UnicodeFromString(uri));
+        failed |= put(globals, "guid", py.UnicodeFromString(guid));
         failed |= put(globals, "name", py.UnicodeFromString(comp->name));
         failed |= put(globals, "visible", py.LongFromLong(visible));
         failed |= put(globals, "logging_on", py.LongFromLong(logging_on));
@@ -320,11 +369,12 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     char error[1024] = "";
     Component *comp;
     PyGILState_STATE gil;
-    (void)fmuGUID;
     if (fmuType != fmi2CoSimulation)
         problem = "fmi2Instantiate: this FMU supports co-simulation only";
     else if (!fmuResourceLocation)
         problem = "fmi2Instantiate: fmuResourceLocation is NULL";
+    else if (!fmuGUID)
+        problem = "fmi2Instantiate: fmuGUID is NULL";
     else
         problem = python_ready();
     if (problem) {
@@ -338,7 +388,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     if (functions)
         comp->functions = *functions;
     gil = py.GILEnsure();
-    comp->bridge = boot(comp, fmuResourceLocation, visible, loggingOn, error,
+    comp->bridge = boot(comp, fmuResourceLocation, fmuGUID, visible, loggingOn, error,
                         sizeof error);
     py.GILRelease(gil);
     if (!comp->bridge) {

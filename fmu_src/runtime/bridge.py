@@ -25,9 +25,13 @@ No physics: the slave (``fmu_src/slave.py``) maps variables to the runtime.
 from __future__ import annotations
 
 import ctypes
+import functools
 import importlib.util
+import itertools
+import re
 import sys
 import traceback
+import types
 from pathlib import Path
 
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4
@@ -37,6 +41,46 @@ _C_TYPES = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.
             "String": ctypes.c_void_p}
 #: fmi2StatusKind values
 _DO_STEP_STATUS, _PENDING_STATUS, _LAST_SUCCESSFUL_TIME, _TERMINATED = 0, 1, 2, 3
+#: most value references one fmi2Get/fmi2Set call may pass
+MAX_NVR = 1 << 24
+_GUID = re.compile(rb'<fmiModelDescription\b[^>]*?\bguid="([^"]*)"', re.DOTALL)
+
+
+def _process_shared(name: str, default):
+    """A value shared by every FMU bridge in this process (created on first use)."""
+    module = sys.modules.setdefault("_ancf_fmu_boot", types.ModuleType("_ancf_fmu_boot"))
+    return module.__dict__.setdefault(name, default)
+
+
+def _text(exc: BaseException) -> str:
+    return "".join(traceback.format_exception_only(type(exc), exc)).strip()
+
+
+def _entry(where: str):
+    """Decorate a bridge method: an exception it did not foresee is fmi2Error with the
+    exception's text (the binary would only know that something failed)."""
+    def wrap(method):
+        @functools.wraps(method)
+        def call(self, *args):
+            try:
+                return method(self, *args)
+            except Exception as exc:  # noqa: BLE001 - every failure is a status
+                return self._refuse(where, f"failed: {_text(exc)}")
+        return call
+    return wrap
+
+
+def _check_guid(resources: Path, guid: str) -> None:
+    """Refuse a GUID that is not the modelDescription's (if the host extracted it)."""
+    try:
+        head = (resources.parent / "modelDescription.xml").read_bytes()[:4096]
+    except OSError:
+        return  # the host keeps the modelDescription elsewhere: nothing to compare
+    found = _GUID.search(head)
+    if found and found.group(1).decode("utf-8", "replace") != guid:
+        raise ValueError(f"fmuGUID {guid!r} is not this FMU's GUID "
+                         f"{found.group(1).decode('utf-8', 'replace')!r} "
+                         "(modelDescription.xml)")
 
 
 def _slave_class(resources: Path, config: dict):
@@ -73,6 +117,8 @@ class Instance:
         The FMU's extracted ``resources`` directory.
     config : dict
         ``resources/ancf_fmu.json``.
+    guid : str
+        ``fmuGUID`` of fmi2Instantiate (checked against modelDescription.xml).
     name : str
         Instance name.
     visible, logging_on : int
@@ -83,15 +129,16 @@ class Instance:
         The binary's component pointer, passed back to ``ancf_log``.
     """
 
-    def __init__(self, resources: Path, config: dict, name: str, visible: int,
+    def __init__(self, resources: Path, config: dict, guid: str, name: str, visible: int,
                  logging_on: int, log_address: int, component: int):
+        _check_guid(resources, guid)
         self._logger = _LOGGER(log_address)
         self._component = component
         self._args = {"instance_name": name, "resources": str(resources),
                       "visible": bool(visible), "ancf_native": True}
         self._logging_on = bool(logging_on)
         self._categories = None  # None: all categories
-        self._states, self._next_handle, self._serialized = {}, 1, {}
+        self._states, self._serialized = {}, {}
         self._strings = []  # keeps the buffers of the last fmi2GetString alive
         self._class = _slave_class(resources, config)
         self.slave = None
@@ -143,10 +190,20 @@ class Instance:
             self.slave = self._class(**self._args)
         return self._call("fmi2Reset", renew)
 
+    @_entry("fmi2SetDebugLogging")
     def set_debug_logging(self, on: int, count: int, address: int) -> int:
         """fmi2SetDebugLogging with ``count`` category names at ``address``."""
-        names = [] if count == 0 or not address else [
-            p.decode("utf-8") for p in (ctypes.c_char_p * count).from_address(address)]
+        if count and not address:
+            return self._refuse("fmi2SetDebugLogging", f"nCategories = {count} but "
+                                "categories is NULL")
+        if count > len(self.slave.log_categories):
+            return self._refuse("fmi2SetDebugLogging", f"nCategories = {count}, but this "
+                                f"FMU has {len(self.slave.log_categories)} categories")
+        raw = list((ctypes.c_char_p * count).from_address(address)) if count else []
+        if None in raw:
+            return self._refuse("fmi2SetDebugLogging",
+                                f"categories[{raw.index(None)}] is NULL")
+        names = [p.decode("utf-8", "replace") for p in raw]
         unknown = [n for n in names if n not in self.slave.log_categories]
         if unknown:
             return self._refuse("fmi2SetDebugLogging", f"unknown log categories {unknown}; "
@@ -184,11 +241,14 @@ class Instance:
                                       "modelDescription.xml capability flags)")
 
     # ------------------------------------------------------------ variable access
+    @_entry("fmi2Get")
     def get(self, kind: str, vr_address: int, count: int, address: int) -> int:
         """fmi2Get<kind> of ``count`` values."""
         where = f"fmi2Get{kind}"
         if count and not (vr_address and address):
             return self._refuse(where, "vr or value is NULL")
+        if count > MAX_NVR:
+            return self._refuse(where, f"nvr = {count} is more than {MAX_NVR}")
         vrs = list((ctypes.c_uint * count).from_address(vr_address)) if count else []
         values = []
         status = self._call(where, lambda: values.extend(
@@ -203,11 +263,14 @@ class Instance:
             out[i] = value
         return OK
 
+    @_entry("fmi2Set")
     def set(self, kind: str, vr_address: int, count: int, address: int) -> int:
         """fmi2Set<kind> of ``count`` values."""
         where = f"fmi2Set{kind}"
         if count and not (vr_address and address):
             return self._refuse(where, "vr or value is NULL")
+        if count > MAX_NVR:
+            return self._refuse(where, f"nvr = {count} is more than {MAX_NVR}")
         vrs = list((ctypes.c_uint * count).from_address(vr_address)) if count else []
         values = list((_C_TYPES[kind] * count).from_address(address)) if count else []
         if kind == "Boolean":
@@ -216,6 +279,7 @@ class Instance:
             values = [ctypes.string_at(v).decode("utf-8") if v else "" for v in values]
         return self._call(where, getattr(self.slave, f"set_{kind.lower()}"), vrs, values)
 
+    @_entry("fmi2Get*Status")
     def status(self, where: str, kind: str, which: int, address: int) -> int:
         """``where`` (fmi2Get*Status) for a value of C type ``kind``.
 
@@ -233,6 +297,7 @@ class Instance:
                                    "never returns fmi2Pending", DISCARD)
 
     # ------------------------------------------------------------------ FMU states
+    @_entry("fmi2GetFMUstate")
     def get_state(self, address: int) -> int:
         """fmi2GetFMUstate: a snapshot under a new (or the given) handle."""
         if not address:
@@ -249,9 +314,10 @@ class Instance:
         slot.value = handle
         return OK
 
-    def _new_handle(self) -> int:
-        handle, self._next_handle = self._next_handle, self._next_handle + 1
-        return handle
+    @staticmethod
+    def _new_handle() -> int:
+        """A state handle unique in the process, so that another instance's is refused."""
+        return next(_process_shared("state_handles", itertools.count(1)))
 
     def _state(self, where: str, handle: int):
         state = self._states.get(handle)
@@ -259,6 +325,7 @@ class Instance:
             self._refuse(where, "unknown FMU state (freed, or made by another instance)")
         return state
 
+    @_entry("fmi2SetFMUstate")
     def set_state(self, handle: int) -> int:
         """fmi2SetFMUstate."""
         state = self._state("fmi2SetFMUstate", handle)
@@ -266,6 +333,7 @@ class Instance:
             return ERROR
         return self._call("fmi2SetFMUstate", self.slave._set_fmu_state, state)
 
+    @_entry("fmi2FreeFMUstate")
     def free_state(self, address: int) -> int:
         """fmi2FreeFMUstate: forget the handle and set it to NULL."""
         if not address:
@@ -289,16 +357,22 @@ class Instance:
             self._serialized[handle] = data[0]
         return self._serialized[handle]
 
+    @_entry("fmi2SerializedFMUstateSize")
     def serialized_size(self, handle: int, address: int) -> int:
         """fmi2SerializedFMUstateSize."""
+        if not address:
+            return self._refuse("fmi2SerializedFMUstateSize", "size is NULL")
         data = self._bytes("fmi2SerializedFMUstateSize", handle)
         if data is None:
             return ERROR
         ctypes.c_size_t.from_address(address).value = len(data)
         return OK
 
+    @_entry("fmi2SerializeFMUstate")
     def serialize(self, handle: int, address: int, size: int) -> int:
         """fmi2SerializeFMUstate into ``size`` bytes at ``address``."""
+        if not address:
+            return self._refuse("fmi2SerializeFMUstate", "serializedState is NULL")
         data = self._bytes("fmi2SerializeFMUstate", handle)
         if data is None:
             return ERROR
@@ -308,6 +382,7 @@ class Instance:
         ctypes.memmove(address, data, len(data))
         return OK
 
+    @_entry("fmi2DeSerializeFMUstate")
     def deserialize(self, address: int, size: int, state_address: int) -> int:
         """fmi2DeSerializeFMUstate: the bytes are checked here (refused: fmi2Error)."""
         where = "fmi2DeSerializeFMUstate"

@@ -1,8 +1,10 @@
-"""Checks of an FMU state snapshot against the FMU that is to take it (FMI glue).
+"""FMU state snapshots of the slave, their checks and their restoration (FMI glue).
 
 A snapshot (``codec.Snapshot``) carries the slave's variables (parameters, inputs,
 start time, initialized flag) and the integrator state.  :func:`checked` validates all of
 it before anything is applied, so a refused state leaves the FMU as it was.
+:func:`snapshot`, :func:`restore` and :func:`decoded` take the slave
+(``fmu_src/slave.py``) whose state they read or write.
 """
 from __future__ import annotations
 
@@ -76,3 +78,55 @@ def checked(snapshot, *, identity: dict, specs: list, n_inputs: int, runtime,
         runtime = new_runtime(params, slave["applied"], slave["start_time"])
     runtime.set_state(snapshot.integrator, slave["applied"], slave["start_time"])
     return params, runtime
+
+
+def snapshot(slave):
+    """The slave's complete state as a ``codec.Snapshot`` (private copies)."""
+    _, codec, _ = slave._libraries()
+    integrator, applied = (None, None) if slave._runtime is None \
+        else slave._runtime.get_state()
+    values = {"initialized": slave._initialized, "parameters": dict(slave._params),
+              "inputs": list(slave._inputs), "applied": applied,
+              "start_time": slave._start_time}
+    return codec.Snapshot(slave._identity(), values, integrator)
+
+
+def _checked_for(slave, state, runtime):
+    return checked(state, identity=slave._identity(), specs=slave._param_specs,
+                   n_inputs=len(slave._inputs), runtime=runtime,
+                   new_runtime=slave._new_runtime)
+
+
+def decoded(slave, size: int, read):
+    """The snapshot in ``size`` bytes that ``read()`` returns, after every check.
+
+    The size is checked before the bytes are read; the state is checked on a scratch
+    runtime, so the slave is untouched.
+    """
+    codec = slave._libraries()[1]
+    codec.check_size(size, slave.state_limit())
+    state = codec.decode(read(), slave.state_limit())
+    _checked_for(slave, state, None)
+    return state
+
+
+def restore(slave, state) -> None:
+    """Apply a snapshot (or ``{"serialized": bytes}``) to the slave, all or nothing."""
+    codec = slave._libraries()[1]
+    if isinstance(state, dict) and set(state) == {"serialized"}:
+        state = codec.decode(state["serialized"], slave.state_limit())
+    elif isinstance(state, codec.Snapshot):
+        state = state.copy()
+    else:
+        raise ValueError(f"{type(state).__name__} is not a state of this FMU")
+    params, runtime = _checked_for(slave, state, slave._runtime)
+    values = state.slave
+    slave._params = params
+    slave._inputs = [float(x) for x in values["inputs"]]
+    slave._start_time = float(values["start_time"])
+    slave._initialized = values["initialized"]
+    slave._runtime, slave._preview = runtime, None
+    if slave._initialized:
+        slave._mode = "initialized"
+    elif slave._mode != "initialization":
+        slave._mode = "instantiated"
