@@ -84,6 +84,9 @@ def test_mattiasson_tip_rotation(strain):
     # accuracy as the displacements; the table rounding is 5e-6 rad and the
     # extension effect on the rotation is O(lam EI/(EA L^2)) < 3e-5 rad.
     assert np.max(np.abs(err[:, 2])) < 3e-4, err[:, 2]
+    # regression bound: 3x the measured 2.7e-5 (elastic line) and 1.4e-5 rad (Green),
+    # 2026-12-16
+    assert np.max(np.abs(err[:, 2])) < {"elastic-line": 8.2e-5, "green": 4.3e-5}[strain]
 
 
 def roll_up(strain, fraction, n_increments=8):
@@ -123,6 +126,8 @@ def test_roll_up_closes_circle(strain):
     assert np.hypot(*st.tip) < 1e-3 * LENGTH, st.tip
     tip, angle, radius = exact_roll_up(strain, moment)
     assert np.linalg.norm(st.tip - tip) < 1e-3 * LENGTH
+    # regression bound: 3x the measured 1.06e-4 L of both strain models (2026-12-16)
+    assert np.linalg.norm(st.tip - tip) < 3.2e-4 * LENGTH
     # The end turns by 2 pi (plus 1e-3 rad for Green). 1e-3 rad moves the tip by
     # R 1e-3 = 1.6e-4 L, so this is six times stricter than the position criterion.
     turned = np.arctan2(st.slopes[-1][1], st.slopes[-1][0])
@@ -143,6 +148,10 @@ def test_roll_up_intermediate_moments_on_circle(strain, fraction):
     assert np.linalg.norm(st.tip - circle) < 2e-4 * LENGTH, (st.tip, circle)
     tip, angle, radius = exact_roll_up(strain, moment)
     assert np.linalg.norm(st.tip - tip) < 2e-4 * LENGTH, (st.tip, tip)
+    # regression bound: 3x the measured 3.3e-7, 8.2e-6 and 4.3e-5 L (both strain
+    # models, 2026-12-16)
+    assert np.linalg.norm(st.tip - tip) < {0.25: 1e-6, 0.5: 2.5e-5, 0.75: 1.3e-4}[fraction] \
+        * LENGTH
     # Every node lies on the circle through the root with centre (0, R).
     dist = np.hypot(st.positions[:, 0], st.positions[:, 1] - radius)
     assert np.max(np.abs(dist - radius)) < 2e-4 * LENGTH
