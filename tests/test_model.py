@@ -32,3 +32,33 @@ def test_repr_names_damping_curvature_and_extra_supports():
     text = repr(model)
     assert text.startswith("Model(beam3d, green, curved, 4 elements, 5 nodes, 30 DOF (24 free)")
     assert "damping=0.001 s" in text and "supports={0: 'pinned', 4: 'pinned'})" in text
+
+
+def test_pinned_tip_support_gives_the_propped_cantilever():
+    """Clamped at x = 0, pinned at x = L (supports={-1: "pinned"}), point load P at
+    L/2: w(L/2) = 7 P L^3 / (768 EI) (Euler-Bernoulli; e.g. Roark, Table 8.1)."""
+    length, n = 2.0, 8
+    model = am.straight_beam("beam2d", length=length, n_elements=n, supports={-1: "pinned"},
+                             **STEEL)
+    ei = STEEL["youngs_modulus"] * STEEL["second_moment"]
+    load = 1e-5 * 768 * ei / (7 * length**2)  # w = 1e-5 L: linear
+    st = am.solve_static(model, forces={n // 2: (0.0, -load)})
+    assert st.success, st.message
+    np.testing.assert_array_equal(st.tip, (length, 0.0))  # the prop holds the tip
+    # cubic Hermite elements give the exact nodal values of the piecewise-cubic
+    # linear solution; what is left is the membrane stiffening of a beam whose ends
+    # cannot approach, ~(w / r)^2 = 5e-7 for the radius of gyration r = 0.029 m,
+    # and the axial coupling: 1e-5
+    w_mid = -st.positions[n // 2, 1]
+    assert w_mid == pytest.approx(7 * load * length**3 / (768 * ei), rel=1e-5)
+    # without the prop it is a cantilever: w(L/2) = P (L/2)^3 / (3 EI)
+    free = am.solve_static(am.straight_beam("beam2d", length=length, n_elements=n, **STEEL),
+                           forces={n // 2: (0.0, -load)})
+    assert -free.positions[n // 2, 1] == pytest.approx(load * length**3 / (24 * ei), rel=1e-5)
+
+
+def test_supports_validation_names_node_and_kind():
+    with pytest.raises(ValueError, match="support at node -1 must be one of"):
+        am.straight_beam("beam2d", length=1.0, n_elements=2, supports={-1: "welded"}, **STEEL)
+    with pytest.raises(ValueError, match=r"support node index must be an integer in \[-3, 2\]"):
+        am.straight_beam("beam2d", length=1.0, n_elements=2, supports={5: "pinned"}, **STEEL)
