@@ -26,6 +26,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import ancf_model as am
+import energy_reference
 
 DATA = Path(__file__).parent / "data"
 PEND = json.loads((DATA / "berzeri_shabana2000_pendulum.json").read_text())
@@ -106,15 +107,36 @@ def test_pendulum_energy_conserved(n_elements, dt):
     # Required by the issue: 1e-3 of the peak kinetic energy over 1 s with
     # rho_inf = 1 (trapezoidal-type scheme, no algorithmic dissipation).
     assert drift < 1e-3 * peak_kinetic, drift / peak_kinetic
+    # Regression bound, 3x the measured drift (4.3e-6 at n = 8, 2.0e-6 at n = 16,
+    # 2026-12-16): a change in the integrator or the kernels that loses accuracy
+    # fails here long before it reaches the physics requirement above.
+    assert drift < {8: 1.3e-5, 16: 6e-6}[n_elements] * peak_kinetic, drift / peak_kinetic
 
 
-def test_pendulum_energy_is_sum_of_parts():
+def test_pendulum_energy_matches_an_independent_quadrature():
+    """sim.energy against T + U + V_g computed from the saved q, v by
+    tests/energy_reference.py (its own Hermite functions and 12-point Gauss)."""
+    n = REFINEMENTS[0][0]
     sim = pendulum_run(*REFINEMENTS[0])
-    parts = sim.energies["kinetic"] + sim.energies["strain"] + sim.energies["potential"]
-    # No external loads here, so the work term vanishes and the total is the sum.
+    mat = {k: PEND[k] for k in ("youngs_modulus", "density", "area", "second_moment")}
+    ref = np.array([energy_reference.energies(q, v, length=L_P, n_elements=n,
+                                              gravity=(0.0, -G), **mat)
+                    for q, v in zip(sim.q[::25], sim.v[::25])])
+    peak = np.max(sim.energies["kinetic"])
+    # kinetic and gravity energy are polynomials, integrated exactly by both:
+    # round-off (measured 4e-16 of the peak kinetic energy)
+    np.testing.assert_allclose(sim.energies["kinetic"][::25], ref[:, 0], rtol=0,
+                               atol=1e-12 * peak)
+    np.testing.assert_allclose(sim.energies["potential"][::25], ref[:, 2], rtol=0,
+                               atol=1e-12 * peak)
+    # the strain energy is not: the library's 5-point Gauss rule differs from 12
+    # points by up to 9.6e-5 of the peak kinetic energy (in the whip through the
+    # bottom, where 4 elements bend sharply; measured 2026-12-16): 3e-4
+    np.testing.assert_allclose(sim.energies["strain"][::25], ref[:, 1], rtol=0,
+                               atol=3e-4 * peak)
+    # no external loads: no work, and the total is the sum of the parts
     np.testing.assert_allclose(sim.energies["work"], 0.0, atol=1e-12)
-    np.testing.assert_allclose(sim.energy, parts, rtol=1e-12, atol=1e-9)
-    assert sim.energies["potential"][0] == pytest.approx(0.0, abs=1e-9)  # y = 0 at rest
+    np.testing.assert_allclose(sim.energy[::25], ref.sum(axis=1), rtol=0, atol=3e-4 * peak)
 
 
 def test_pendulum_converges_under_refinement():
@@ -139,6 +161,8 @@ def test_pendulum_trajectory_shape():
     # a rigid bar's tip would start at 3/2 g, 500 times the tolerance away).
     i = np.searchsorted(GRID, 0.1)
     assert tip[i, 1] == pytest.approx(-0.5 * G * GRID[i]**2, rel=1e-3)
+    # regression bound: 3x the measured 7.9e-6 (2026-12-16)
+    assert tip[i, 1] == pytest.approx(-0.5 * G * GRID[i]**2, rel=2.4e-5)
     # It whips through the bottom stretched (the beam stretches by up to ~17 %; the
     # chain model reaches y = -1.37 m): lowest point below -0.9 L ...
     assert np.min(tip[:, 1]) < -0.9 * L_P

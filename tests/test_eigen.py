@@ -149,13 +149,28 @@ def test_bending_convergence_rate():
     assert np.all(errors > 0)  # consistent mass: Rayleigh-Ritz upper bounds
 
 
-def test_natural_frequencies_match_eigen_modes():
+def test_natural_frequencies_are_those_of_the_free_vibration():
+    """The time integrator, released from a static deflection, vibrates at the
+    eigen-solver's frequencies: y_tip(t) = sum_n a_n cos(omega_n t) + c."""
     model = cantilever(8)
     omega = am.natural_frequencies(model, n_modes=5)
-    omega2, shapes = am.eigen_modes(model, n_modes=5)
-    assert shapes.shape == (5, model.n_nodes, 2)
-    assert np.all(np.diff(omega) > 0)  # ascending
-    np.testing.assert_allclose(omega, omega2, rtol=1e-12)  # the same problem
+    shapes = am.eigen_modes(model, n_modes=5).shapes
+    assert shapes.shape == (5, model.n_nodes, 2) and np.all(np.diff(omega) > 0)
+    load = 1e-4 * YOUNG * SECOND_MOMENT / LENGTH**2  # linear: lam = 1e-4
+    st = am.solve_static(model, forces={-1: (0.0, -load)})
+    period = 2 * np.pi / omega[0]
+    sim = am.simulate(model, t_end=3 * period, dt=period / 1000, q0=st.q, rho_inf=1.0)
+    assert sim.success, sim.message
+
+    def misfit(w):
+        basis = np.column_stack((np.cos(np.outer(sim.t, w)), np.ones_like(sim.t)))
+        coef = np.linalg.lstsq(basis, sim.tip[:, 1], rcond=None)[0]
+        return np.max(np.abs(basis @ coef - sim.tip[:, 1])) / np.max(np.abs(sim.tip[:, 1]))
+    # measured 2.5e-3 (2026-12-16): the trapezoidal period error (omega h)^2 / 12 of
+    # modes 2-5 and the modes above 5; omega_1 off by 1e-4 gives 3.8e-3, by 1e-3
+    # gives 1.8e-2, so 3.2e-3 tests omega_1 to about 1e-4
+    assert misfit(omega) < 3.2e-3
+    assert misfit(omega * np.array([1.001, 1, 1, 1, 1])) > 3.2e-3  # the check can fail
 
 
 def analytic_mode(n, x):

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import ancf_model as am
+import energy_reference
 
 
 def pendulum(n=4, **kw):
@@ -137,14 +138,19 @@ def test_bad_stepper_arguments_name_the_argument():
             stepper(**kw)
 
 
-def test_state_energies_of_a_static_state_and_of_a_simulation_agree():
+def test_state_energies_match_an_independent_quadrature():
     model = pendulum(n=4)
-    sim = am.simulate(model, t_end=0.05, dt=1e-3, gravity=(0.0, -9.81))
+    sim = am.simulate(model, t_end=0.3, dt=1e-3, gravity=(0.0, -9.81))
     e = am.state_energies(model, sim.q[-1], sim.v[-1], gravity=(0.0, -9.81))
-    # the same formulas on the same state: equal to round-off
-    assert e["kinetic"] == pytest.approx(sim.energies["kinetic"][-1], rel=1e-12)
-    assert e["strain"] == pytest.approx(sim.energies["strain"][-1], rel=1e-12)
-    assert e["potential"] == pytest.approx(sim.energies["potential"][-1], rel=1e-12)
+    kin, strain, pot = energy_reference.energies(
+        sim.q[-1], sim.v[-1], length=1.2, n_elements=4, youngs_modulus=0.7e6,
+        density=5540.0, area=0.0018, second_moment=1.215e-8, gravity=(0.0, -9.81))
+    # polynomial integrands, exact in both codes: round-off
+    assert e["kinetic"] == pytest.approx(kin, rel=1e-12)
+    assert e["potential"] == pytest.approx(pot, rel=1e-12)
+    # 5 against 12 Gauss points on a non-polynomial integrand (measured 2.6e-5
+    # relative at t = 0.3 s, 2026-12-16)
+    assert e["strain"] == pytest.approx(strain, rel=1e-4)
     # gravity potential of the straight horizontal reference at y = 0 is zero,
     # kinetic energy at rest zero
     rest = am.state_energies(model, model.q0, gravity=(0.0, -9.81))
@@ -215,3 +221,28 @@ def test_restored_constant_loads_are_the_saved_values_at_the_state_time():
     fresh.step_to(0.03)
     const.step_to(0.03)
     assert same_state(fresh, const)
+
+
+@pytest.mark.parametrize("element", ["beam2d", "beam3d"])
+def test_damped_cantilever_under_an_end_torque_settles_at_the_static_roll_up(element):
+    """Torques in dynamics (the hot path's torque_force) against the static solver
+    (its own residual, with the torque's load stiffness in the tangent)."""
+    model = am.straight_beam(element, length=1.0, n_elements=4, youngs_modulus=1e9,
+                             density=1000.0, area=1e-3, second_moment=1e-8,
+                             root="clamped", damping=0.05)
+    moment = 0.25 * 2 * np.pi * 1e9 * 1e-8 / 1.0  # a quarter of the closing moment
+    torque = {-1: moment if element == "beam2d" else (0.0, 0.0, moment)}
+    integ = am.GeneralizedAlpha(model, h_max=2e-3, rho_inf=0.8, torques=torque)
+    assert integ.step_to(8.0), integ.message
+    st = am.solve_static(model, torques=torque, n_increments=2)
+    assert st.success, st.message
+    # as in the tip-load test above: the transient has decayed by e^-25 after 8 s
+    # (modal damping ratio 0.28 at omega_1 = 11 rad/s), leaving the Newton
+    # tolerances (1e-10 L) and round-off
+    np.testing.assert_allclose(integ.positions(), st.positions, rtol=0, atol=1e-8)
+    # and the static roll-up is the analytic arc of radius EI/M to the
+    # discretisation error (4 elements on a quarter circle, 22.5 degrees each as in
+    # the 16-element full roll-up: measured 1.05e-4 L, 2026-12-16)
+    radius = 1e9 * 1e-8 / moment
+    tip = radius * np.array([np.sin(1.0 / radius), 1.0 - np.cos(1.0 / radius)])
+    assert np.linalg.norm(st.tip[:2] - tip) < 3e-4
