@@ -236,6 +236,8 @@ def test_step_loaded_cantilever_modal_superposition():
     # y_static and may dephase, so their error is <= 1.4e-3 y_static: 2e-3 y_static.
     err = np.max(np.abs(sim.tip[:, 1] - ref))
     assert err < 2e-3 * y_static, err / y_static
+    # regression bound: 3x the measured 1.19e-4 y_static (2026-12-16)
+    assert err < 3.6e-4 * y_static, err / y_static
     # Step load overshoot: factor 2 for a single mode; mode 1 holds 97 % of the static
     # deflection, so the peak lies in [1.94, 2.0] y_static.
     assert np.max(sim.tip[:, 1]) == pytest.approx(2 * y_static, rel=0.05)

@@ -55,15 +55,18 @@ def test_pinned_beam_hangs_from_a_singular_start(strain, n):
     assert abs(-st.tip[1] - _hanging_length(strain)) < tol * L
 
 
+@pytest.mark.parametrize("strain", ["green", "elastic-line"])
 @pytest.mark.parametrize("n", [2, 14])
-def test_stiff_steel_bar_hangs_from_a_singular_start(n):
+def test_stiff_steel_bar_hangs_from_a_singular_start(n, strain):
     steel = dict(length=2.0, youngs_modulus=2.07e11, density=7800.0, area=0.01,
                  second_moment=0.1**4 / 12)
-    model = am.straight_beam("beam2d", n_elements=n, root="pinned", **steel)
-    st = am.solve_static(model, gravity=(0.0, -G))
+    model = am.straight_beam("beam2d", n_elements=n, root="pinned", strain=strain, **steel)
+    # Green: about 40 Newton iterations to swing the stiff bar down (measured
+    # 2026-12-16), more than the default max_iter = 30 (which fails as a status)
+    st = am.solve_static(model, gravity=(0.0, -G), max_iter=30 if strain != "green" else 60)
     assert st.success and st.stable, st.message
-    # elastic line: length L (1 + rho g L / 2E), exact for the elements;
-    # 1e-12 L allows the round-off of EA = 2e9 N forces
+    # elastic line: length L (1 + rho g L / 2E), exact for the elements; Green
+    # differs by O(strain^2) = 1e-14; 1e-12 L allows the round-off of EA = 2e9 N
     assert st.tip[0] == pytest.approx(0.0, abs=1e-9 * 2.0)
     assert -st.tip[1] == pytest.approx(2.0 * (1 + 7800.0 * G * 2.0 / (2 * 2.07e11)), abs=2e-12)
 
