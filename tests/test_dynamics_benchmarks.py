@@ -4,8 +4,7 @@ References
 ----------
 * Very flexible pendulum: Berzeri, M. & Shabana, A. A. (2000), Development of simple
   models for the elastic forces in the absolute nodal co-ordinate formulation, J. Sound
-  Vib. 235(4), 539-565; parameters in ``data/berzeri_shabana2000_pendulum.json`` (from
-  shared/REFERENCE.md (the project reference sheet) section 4). The paper gives plots only, so the checks are
+  Vib. 235(4), 539-565; parameters in ``data/berzeri_shabana2000_pendulum.json``. The paper gives plots only, so the checks are
   energy conservation, convergence in mesh and step, and agreement with an independent
   model of the same continuum: :func:`chain_tip`, a lumped-mass chain of axial springs
   EA/l and rotational springs EI/l, which converges to the extensible elastica with

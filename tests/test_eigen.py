@@ -3,8 +3,7 @@
 References
 ----------
 * Clamped-free Euler-Bernoulli beam: omega_n = (beta_n L)^2 sqrt(EI/(rho A L^4)),
-  beta_n L the roots of cos x cosh x = -1 (``data/cantilever_frequencies.csv``, from
-  shared/REFERENCE.md (the project reference sheet) section 3); mode shape
+  beta_n L the roots of cos x cosh x = -1 (``data/cantilever_frequencies.csv``, Blevins 1979); mode shape
   phi(x) = cosh bx - cos bx - s (sinh bx - sin bx), s = (cosh bL + cos bL)/(sinh bL + sin bL).
 * Clamped-free bar: omega = (2n - 1) pi/(2L) sqrt(E/rho).
 * Classical finite elements (cubic Hermite, consistent mass; e.g. Przemieniecki, Theory

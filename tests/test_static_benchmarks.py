@@ -4,7 +4,7 @@ References
 ----------
 * Mattiasson, K. (1981). Numerical results from large deflection beam and frame problems
   analysed by means of elliptic integrals. Int. J. Numer. Meth. Engng. 17, 145-153.
-  Table in ``data/mattiasson1981_elastica.csv`` (copied from shared/REFERENCE.md (the project reference sheet)).
+  Table in ``data/mattiasson1981_elastica.csv`` (Mattiasson 1981).
 * Roll-up by an end moment: pure bending of the elastica gives a circle of radius
   R = EI/M; the tip lies at (R sin(L/R), R(1 - cos(L/R))), M = 2 pi EI/L closes it.
   The extensible Green model stretches slightly under pure bending; its exact uniform
