@@ -24,18 +24,29 @@ Printed:
 All times are medians of ``--repeats`` (>= 3) runs; runs of the two codes
 alternate and never run in parallel.
 
+With ``--baseline DIR`` (a checkout of an earlier commit, e.g. made by
+``git worktree add /tmp/before HEAD~1``) the equal-step runs of our library
+are repeated, alternating, with the library of ``DIR`` (in a subprocess,
+the same model and the same timing of the time loop) and both us/step are
+printed with their ratio: the refactoring check of issue 6.
+
 Usage::
 
     python benchmarks/pendulum.py [--repeats 3] [--elements 8 16 32]
-                                  [--quick]
+                                  [--quick] [--baseline DIR]
 """
 
 import argparse
 import contextlib
 import io
+import json
+import os
 import statistics
+import subprocess
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -207,6 +218,42 @@ def equal_step_table(elements, repeats):
     return rows
 
 
+def run_baseline(directory, n_elements, h):
+    """:func:`run_ours` with the ``ancf_model`` of checkout ``directory``.
+
+    Runs in a subprocess in ``directory`` whose ``sys.path`` starts with it
+    (and this script's folder, for :func:`run_ours` itself); returns the wall
+    time of the time loop [s] and the number of steps.
+    """
+    code = ("import json, sys, ancf_model, pendulum\n"
+            "assert ancf_model.__file__.startswith(sys.argv[1]), ancf_model.__file__\n"
+            "r = pendulum.run_ours(int(sys.argv[2]), float(sys.argv[3]))\n"
+            "print(json.dumps([r['wall_time'], r['n_steps']]))")
+    path = os.pathsep.join([str(directory), str(Path(__file__).parent)])
+    env = {**os.environ, "PYTHONPATH": path}
+    out = subprocess.run([sys.executable, "-c", code, str(directory), str(n_elements), str(h)],
+                         env=env, cwd=directory, capture_output=True, text=True, check=True)
+    wall, steps = json.loads(out.stdout.splitlines()[-1])
+    return wall, steps
+
+
+def baseline_table(elements, repeats, directory):
+    """us/step of our library now and of the one in ``directory``, alternating."""
+    directory = Path(directory).resolve()
+    print(f"== Before/after: us/step at h = {H_EQUAL:g}, median of {repeats} runs; "
+          f"before = {directory} ==")
+    print(f"{'n':>4} {'now':>8} {'before':>8} {'now/before':>10}")
+    for n in elements:
+        now, before = [], []
+        for _ in range(repeats):
+            res = run_ours(n, H_EQUAL)
+            now.append(1e6 * res["wall_time"] / res["n_steps"])
+            wall, steps = run_baseline(directory, n, H_EQUAL)
+            before.append(1e6 * wall / steps)
+        a, b = statistics.median(now), statistics.median(before)
+        print(f"{n:>4} {a:>8.1f} {b:>8.1f} {a / b:>10.3f}", flush=True)
+
+
 def scaling_slopes(rows):
     """Print and return the log-log slope of us/step against n per code."""
     n = np.array([row["n"] for row in rows], dtype=float)
@@ -332,6 +379,8 @@ def main(argv=None):
     parser.add_argument("--elements", type=int, nargs="+", default=None,
                         help="numbers of elements (default 8 16 32 64 128; "
                              "8 16 32 with --quick)")
+    parser.add_argument("--baseline", metavar="DIR", default=None,
+                        help="also time the library of the checkout DIR (before/after)")
     parser.add_argument("--quick", action="store_true",
                         help="small run (< 1 min): fewer n, matched "
                              "accuracy for n = 16 only, h_ref = 5e-5")
@@ -346,6 +395,8 @@ def main(argv=None):
     start = time.perf_counter()
     warm_up()
     rows = equal_step_table(args.elements, args.repeats)
+    if args.baseline is not None:
+        baseline_table(args.elements, args.repeats, args.baseline)
     slopes = scaling_slopes(rows)
     matched = matched_accuracy(matched_n, args.repeats, h_ref)
     print_targets(rows, slopes, matched)
