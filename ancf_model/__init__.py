@@ -5,12 +5,14 @@ doi:10.1016/j.cam.2006.04.063.  Equations of motion
 ``M q'' + Q_int(q, q') = Q_ext(t, q)`` with a constant mass matrix; the
 elastic forces are the only nonlinear term.
 
-Conventions: SI units; node indices 0-based (-1 is the tip); node-major
+Conventions: SI units; node indices 0-based (negative ones count from the
+end of the node list: -1 is the tip of a chain-numbered beam; the tip of any
+beam is its mesh's node set ``"tip"``, ``Model.tip_node``); node-major
 coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
 :mod:`ancf_model.elements.base` for the strain models and residual sign.
 """
 from .loads import Loading
-from .mesh import BeamMesh
+from .mesh import BeamMesh, Mesh
 from .model import CurvedReferenceWarning, Model, beam_from_nodes, build_model, straight_beam
 from .postprocess import state_energies
 from .solvers.dynamics import GeneralizedAlpha
@@ -20,7 +22,7 @@ from .solvers.static import StaticResult, solve_static
 from .state import State
 
 __all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "GeneralizedAlpha", "Loading",
-           "Model", "SimulationResult", "State", "StaticResult", "beam_from_nodes",
+           "Mesh", "Model", "SimulationResult", "State", "StaticResult", "beam_from_nodes",
            "build_model", "eigen_modes", "natural_frequencies", "simulate", "solve_static",
            "state_energies", "straight_beam"]
 __version__ = "0.1.0"

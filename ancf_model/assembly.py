@@ -1,21 +1,32 @@
 """Assembly: element kernels -> global vectors, reduced banded/sparse matrices.
 
-All kernels work on every element and quadrature point at once.  Element
+All kernels work on every element and quadrature point at once.  Assembly
+needs only the connectivity: each element's DOF indices
+(:func:`element_dofs`), a scatter by ``bincount`` (slicing for the chain
+``0-1-2-...``, the time-loop fast path) and a sparsity pattern.  Element
 matrices are mapped into the *reduced* system (``q = q_fixed + T z``, see
 :mod:`ancf_model.dofs`) through a pattern computed once per model, so a
-matrix assembly is one ``bincount``.
+matrix assembly is one ``bincount``: into LAPACK band storage or into the
+data of a CSR matrix, whichever the model's linear solver takes (see
+:mod:`ancf_model.solvers.linear`).
 """
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .elements.base import axial_strain
 
 
 @dataclass(frozen=True)
 class Pattern:
-    """Fixed map from element-matrix entries to reduced matrix storage."""
+    """Fixed map from element-matrix entries to reduced matrix storage.
+
+    Two storages of the same reduced symmetric matrix: LAPACK upper band
+    storage ``(u + 1, n_red)`` (``band_sel``, ``band_flat``) and the data
+    array of a CSR matrix with ``indptr``, ``indices`` (``slot``).
+    """
 
     sel: np.ndarray        # entries of the flattened element matrices kept
     rows: np.ndarray       # reduced row of each kept entry
@@ -25,14 +36,30 @@ class Pattern:
     band_flat: np.ndarray  # flat index into the (u + 1, n_red) band array
     u: int                 # number of super-diagonals
     n_red: int
+    slot: np.ndarray       # index of each kept entry into the CSR data array
+    indptr: np.ndarray     # CSR row pointers, (n_red + 1,)
+    indices: np.ndarray    # CSR column indices, (nnz,)
 
 
-def make_pattern(n_elements: int, dim: int, target, coef) -> Pattern:
-    """Precompute the reduced assembly pattern for a chain of beam elements."""
-    ned = 4 * dim
-    index = 2 * dim * np.arange(n_elements)[:, None] + np.arange(ned)
-    rows = np.broadcast_to(index[:, :, None], (n_elements, ned, ned)).ravel()
-    cols = np.broadcast_to(index[:, None, :], (n_elements, ned, ned)).ravel()
+def element_dofs(element_index: np.ndarray, dim: int) -> np.ndarray:
+    """Global DOF indices of each element, (n_elements, n_vectors_e * dim).
+
+    ``element_index`` (n_elements, n_vectors_e) holds each element's rows of
+    ``q.reshape(-1, dim)`` (node-major nodal vectors).
+    """
+    ne = element_index.shape[0]
+    return (dim * element_index[:, :, None] + np.arange(dim)).reshape(ne, -1)
+
+
+def make_pattern(dof_index: np.ndarray, target, coef) -> Pattern:
+    """Precompute the reduced assembly pattern of elements with DOFs ``dof_index``.
+
+    ``dof_index`` (n_elements, n_e) from :func:`element_dofs`; ``target``
+    and ``coef`` describe ``T`` (see :func:`ancf_model.dofs.reduction`).
+    """
+    ne, ned = dof_index.shape
+    rows = np.broadcast_to(dof_index[:, :, None], (ne, ned, ned)).ravel()
+    cols = np.broadcast_to(dof_index[:, None, :], (ne, ned, ned)).ravel()
     r, c = target[rows], target[cols]
     sel = np.flatnonzero((r >= 0) & (c >= 0))
     r, c = r[sel], c[sel]
@@ -43,7 +70,23 @@ def make_pattern(n_elements: int, dim: int, target, coef) -> Pattern:
     u = int(np.max(c - r))
     upper = np.flatnonzero(r <= c)
     flat = (u + r[upper] - c[upper]) * n_red + c[upper]
-    return Pattern(sel, r, c, k, upper, flat, u, n_red)
+    keys, slot = np.unique(r * n_red + c, return_inverse=True)
+    indptr = np.concatenate(([0], np.cumsum(np.bincount(keys // n_red, minlength=n_red))))
+    return Pattern(sel, r, c, k, upper, flat, u, n_red, slot.ravel(), indptr, keys % n_red)
+
+
+def fill_order(connectivity: np.ndarray, n_nodes: int) -> np.ndarray:
+    """Node order for numbering the free coordinates: reverse Cuthill-McKee.
+
+    Nodes are adjacent when they share an element.  A beam numbered in any
+    way comes out in chain order (from one end), so its reduced matrices
+    have the bandwidth of the chain.
+    """
+    ne, npe = connectivity.shape
+    a = np.repeat(connectivity, npe, axis=1).ravel()
+    b = np.tile(connectivity, (1, npe)).ravel()
+    graph = sp.csr_matrix((np.ones(a.size), (a, b)), shape=(n_nodes, n_nodes))
+    return reverse_cuthill_mckee(graph, symmetric_mode=True).astype(int)
 
 
 def gather(model, q: np.ndarray) -> np.ndarray:
@@ -52,12 +95,23 @@ def gather(model, q: np.ndarray) -> np.ndarray:
 
 
 def scatter(model, fe: np.ndarray) -> np.ndarray:
-    """Sum element vectors (n_elements, 4, dim) into a global vector."""
-    out = np.empty((model.n_nodes, 2, model.dim), dtype=fe.dtype)
-    out[:-1] = fe[:, :2]
-    out[-1] = 0.0
-    out[1:] += fe[:, 2:]
-    return out.ravel()
+    """Sum element vectors (n_elements, 4, dim) into a global vector (n_dof,).
+
+    The chain ``0-1-2-...`` sums by slicing (the time-loop fast path); any
+    other connectivity by ``bincount`` over :attr:`Model.dof_index`.  Both
+    add the same two terms per shared node, so they agree bit for bit.
+    """
+    if model.chain:
+        out = np.empty((model.n_nodes, 2, model.dim), dtype=fe.dtype)
+        out[:-1] = fe[:, :2]
+        out[-1] = 0.0
+        out[1:] += fe[:, 2:]
+        return out.ravel()
+    idx, n = model.dof_index.ravel(), model.n_dof
+    if np.iscomplexobj(fe):  # complex-step tests: bincount takes real weights only
+        return (np.bincount(idx, weights=fe.real.ravel(), minlength=n)
+                + 1j * np.bincount(idx, weights=fe.imag.ravel(), minlength=n))
+    return np.bincount(idx, weights=fe.ravel(), minlength=n)
 
 
 def _split(model, x: np.ndarray):
@@ -198,15 +252,31 @@ def reduced_csr(model, ke: np.ndarray) -> sp.csr_matrix:
     return sp.csr_matrix((vals, (p.rows, p.cols)), shape=(p.n_red, p.n_red))
 
 
+def sparse_values(model, ke: np.ndarray) -> np.ndarray:
+    """Reduced matrix as the CSR data array (nnz,) of :attr:`Model.pattern`."""
+    p = model.pattern
+    vals = ke.ravel()[p.sel] * p.coef
+    return np.bincount(p.slot, weights=vals, minlength=p.indices.size)
+
+
+def reduced(model, ke: np.ndarray) -> np.ndarray:
+    """Reduced symmetric matrix in the storage of the model's linear solver.
+
+    Band storage (:func:`banded`) for ``model.linear_solver == "banded"``,
+    else CSR data (:func:`sparse_values`); either is an ndarray, so that
+    matrices of one model combine linearly before
+    :func:`ancf_model.solvers.linear.factorize`.
+    """
+    return banded(model, ke) if model.linear_solver == "banded" else sparse_values(model, ke)
+
+
 def full_csr(model, ke: np.ndarray) -> sp.csr_matrix:
     """Unreduced global matrix (n_dof, n_dof) from element matrices."""
-    return global_csr(ke, model.dim, model.n_dof)
+    return global_csr(ke, model.dof_index, model.n_dof)
 
 
-def global_csr(ke: np.ndarray, dim: int, n_dof: int) -> sp.csr_matrix:
-    """:func:`full_csr` for a chain of ``dim``-dimensional elements with ``n_dof`` DOFs."""
-    ne, ned = ke.shape[0], ke.shape[1]
-    index = 2 * dim * np.arange(ne)[:, None] + np.arange(ned)
-    rows = np.broadcast_to(index[:, :, None], ke.shape).ravel()
-    cols = np.broadcast_to(index[:, None, :], ke.shape).ravel()
+def global_csr(ke: np.ndarray, dof_index: np.ndarray, n_dof: int) -> sp.csr_matrix:
+    """Global matrix (n_dof, n_dof) of element matrices ``ke`` on DOFs ``dof_index``."""
+    rows = np.broadcast_to(dof_index[:, :, None], ke.shape).ravel()
+    cols = np.broadcast_to(dof_index[:, None, :], ke.shape).ravel()
     return sp.csr_matrix((ke.ravel(), (rows, cols)), shape=(n_dof, n_dof))

@@ -34,7 +34,7 @@ def slope_dofs(node: int, dim: int) -> np.ndarray:
     return 2 * dim * node + dim + np.arange(dim)
 
 
-def reduction(q0: np.ndarray, dim: int, supports: dict) -> tuple:
+def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
     """Build the support map.
 
     Parameters
@@ -45,6 +45,11 @@ def reduction(q0: np.ndarray, dim: int, supports: dict) -> tuple:
         Space dimension.
     supports : dict
         ``node -> "free" | "pinned" | "clamped"`` (non-negative node indices).
+    order : ndarray of int, shape (n_nodes,), optional
+        Order in which the nodes' free coordinates are numbered (default
+        ``0, 1, 2, ...``); a fill-reducing order keeps the reduced matrices
+        banded for any node numbering (see
+        :func:`ancf_model.assembly.fill_order`).
 
     Returns
     -------
@@ -61,7 +66,7 @@ def reduction(q0: np.ndarray, dim: int, supports: dict) -> tuple:
     coef = np.zeros(n_dof)
     fixed = np.zeros(n_dof, dtype=bool)
     count = 0
-    for node in range(n_nodes):
+    for node in range(n_nodes) if order is None else map(int, order):
         kind = supports.get(node, "free")
         pos, slo = position_dofs(node, dim), slope_dofs(node, dim)
         if kind == "free":

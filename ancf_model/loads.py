@@ -12,7 +12,8 @@ Generalized external force ``Q_ext(t, q) = Q_g + Q_p + P F(t) + Q_T(q)``:
   ``Q = (T x r') / |r'|**2``; the component of ``T`` along ``r'`` (torsion)
   does no work on a cable.
 
-Nodal loads are given as a dict ``node -> value`` (0-based, -1 the tip),
+Nodal loads are given as a dict ``node -> value`` (0-based; negative
+indices count from the end of the node list, -1 the tip of a chain),
 an array (n_nodes, dim) (torques in 2D: (n_nodes,)) or ``None``.
 """
 import numpy as np

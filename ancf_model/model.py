@@ -18,6 +18,8 @@ from .elements import KERNELS, STRAIN_MODELS
 from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING, BeamElement, axial_strain, hermite
 from .mesh import BeamMesh, mesh_from_nodes, straight_mesh
 from .quadrature import gauss_unit
+from .solvers import linear
+
 
 class CurvedReferenceWarning(UserWarning):
     """A curved ``beam3d`` reference: no out-of-plane bending stiffness.
@@ -59,6 +61,16 @@ class Model:
     free_slice : slice or None
         The free DOFs as one contiguous block of identity columns of ``T``
         (free or pinned supports only), else None.
+    element_index : ndarray of int, shape (n_elements, 4)
+        Rows of ``q.reshape(-1, dim)`` of each element's ``(r_a, r'_a, r_b, r'_b)``.
+    dof_index : ndarray of int, shape (n_elements, 4 dim)
+        Global DOFs of each element.
+    chain : bool
+        Whether the connectivity is the chain ``0-1-2-...`` in order (the
+        slicing fast path of :func:`ancf_model.assembly.scatter`).
+    linear_solver : {"banded", "sparse"}
+        How reduced matrices are stored and factored, chosen from the
+        pattern (see :func:`ancf_model.solvers.linear.choose`).
     """
 
     element: BeamElement
@@ -95,6 +107,9 @@ class Model:
     free_rows: np.ndarray
     pattern_is_selection: bool
     free_slice: slice
+    dof_index: np.ndarray
+    chain: bool
+    linear_solver: str
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -106,6 +121,10 @@ class Model:
     EI = property(lambda self: self.youngs_modulus * self.second_moment,
                   doc="Bending stiffness [N m^2].")
     mass = property(lambda self: self.density * self.area * self.length, doc="Mass [kg].")
+    root_node = property(lambda self: int(self.mesh.node_sets["root"][0]),
+                         doc="Index of the root node (the mesh's node set ``\"root\"``).")
+    tip_node = property(lambda self: int(self.mesh.node_sets["tip"][0]),
+                        doc="Index of the tip node (the mesh's node set ``\"tip\"``).")
 
     def __repr__(self) -> str:
         """One line: element, strain, sizes, material [SI] and supports."""
@@ -147,19 +166,22 @@ class Model:
         return x[:, 0], x[:, 1]
 
 
-def _supports(root: str, supports, n_nodes: int) -> dict:
+def _supports(root: str, supports, mesh: BeamMesh) -> dict:
+    """``node -> kind`` with non-negative nodes; ``root`` applies to the root node
+    unless ``supports`` names it (negative indices count from the end of the node list).
+    """
+    n_nodes = mesh.n_nodes
     if root not in dofs.SUPPORTS:
         raise ValueError(f"root must be one of {dofs.SUPPORTS}, got {root!r}")
-    table = {} if supports is None else dict(supports)
-    table.setdefault(0, root)
     out = {}
-    for node, kind in table.items():
+    for node, kind in ({} if supports is None else dict(supports)).items():
         if kind not in dofs.SUPPORTS:
             raise ValueError(f"support at node {node} must be one of {dofs.SUPPORTS}, got {kind!r}")
         if not isinstance(node, (int, np.integer)) or not -n_nodes <= node < n_nodes:
             raise ValueError(f"support node index must be an integer in [{-n_nodes}, "
                              f"{n_nodes - 1}], got {node!r}")
         out[int(node) % n_nodes] = kind
+    out.setdefault(int(mesh.node_sets["root"][0]), root)
     return out
 
 
@@ -170,15 +192,16 @@ def _mass_elements(lengths: np.ndarray, dim: int, rho_a: float) -> np.ndarray:
     return np.einsum("eij,xy->eixjy", me, np.eye(dim)).reshape(ne, 4 * dim, 4 * dim)
 
 
-def _line_map(lengths: np.ndarray, dim: int, n_nodes: int) -> np.ndarray:
+def _line_map(lengths: np.ndarray, element_index: np.ndarray, dim: int,
+              n_dof: int) -> np.ndarray:
     """``int S^T dx`` as (n_dof, dim): maps a load per length to nodal forces."""
     l = lengths
     ints = np.stack((l / 2, l * l / 12, l / 2, -l * l / 12), axis=1)  # (ne, 4)
-    fe = ints[:, :, None, None] * np.eye(dim)[None, None]              # (ne,4,dim,dim)
-    out = np.zeros((n_nodes, 2, dim, dim))
-    out[:-1] += fe[:, :2]
-    out[1:] += fe[:, 2:]
-    return out.reshape(-1, dim)
+    dofs_e = assembly.element_dofs(element_index, dim)                 # (ne, 4 dim)
+    out = np.zeros((n_dof, dim))
+    for axis in range(dim):  # load along `axis` acts on the DOFs of that axis
+        np.add.at(out[:, axis], dofs_e[:, axis::dim], ints)
+    return out
 
 
 def _tables(mesh: BeamMesh) -> dict:
@@ -189,17 +212,47 @@ def _tables(mesh: BeamMesh) -> dict:
     G = np.ascontiguousarray(np.concatenate((d1, d2), axis=1))
     # hot path: r', r'' and r (for the mass term)
     G_dyn = np.ascontiguousarray(np.concatenate((d1, d2, hermite(x, l, 0)), axis=1))
-    index = 2 * np.arange(mesh.n_elements)[:, None] + np.arange(4)
+    index = (2 * mesh.connectivity[:, :, None] + np.arange(2)).reshape(-1, 4)
     return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)),
                 G_dyn=G_dyn, G_dyn_t=np.ascontiguousarray(np.swapaxes(G_dyn, 1, 2)),
                 element_index=index, Db=np.stack((d1, d2), axis=2),
                 w=w[None] * l[:, None])
 
 
+def _layout(mesh: BeamMesh, q0: np.ndarray, dim: int, supports: dict,
+            element_index: np.ndarray) -> dict:
+    """The support map, element DOFs, assembly pattern and linear-solver choice.
+
+    The free coordinates are numbered node by node in a fill-reducing order
+    (:func:`ancf_model.assembly.fill_order`); the chain ``0-1-2-...`` keeps
+    the node order (its band is already minimal).
+    """
+    chain = mesh.is_chain
+    order = None if chain else assembly.fill_order(mesh.connectivity, mesh.n_nodes)
+    target, coef, q_fixed = dofs.reduction(q0, dim, supports, order)
+    T = dofs.reduction_matrix(target, coef)
+    rows = np.flatnonzero(target >= 0)
+    selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
+    contiguous = selection and rows.size and rows[-1] - rows[0] + 1 == rows.size
+    dof_index = assembly.element_dofs(element_index, dim)
+    pattern = assembly.make_pattern(dof_index, target, coef)
+    for arr in (q_fixed, rows, dof_index):
+        arr.setflags(write=False)
+    return dict(target=target, coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(), pattern=pattern,
+                free_rows=rows, pattern_is_selection=selection,
+                free_slice=slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else None,
+                dof_index=dof_index, chain=chain, linear_solver=linear.choose(pattern))
+
+
 def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
                 second_moment, supports: dict, strain: str = "elastic-line",
                 damping=0.0) -> Model:
-    """Assemble a :class:`Model` from a mesh (see :func:`straight_beam`)."""
+    """Assemble a :class:`Model` from a mesh (see :func:`straight_beam`).
+
+    ``mesh`` needs the node sets ``"root"`` and ``"tip"`` (as the meshes of
+    :mod:`ancf_model.mesh` have); ``supports`` maps non-negative node
+    indices to kinds.
+    """
     if element not in KERNELS:
         raise ValueError(f"element must be one of {tuple(KERNELS)}, got {element!r}")
     if strain not in STRAIN_MODELS:
@@ -226,8 +279,7 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
                       "static solves may find out-of-plane instabilities, and loads out "
                       "of the plane of curvature meet no bending resistance",
                       CurvedReferenceWarning, stacklevel=3)
-    target, coef, q_fixed = dofs.reduction(q0, dim, supports)
-    T = dofs.reduction_matrix(target, coef)
+    lay = _layout(mesh, q0, dim, supports, tab["element_index"])
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
     rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \
         mat["youngs_modulus"] * mat["second_moment"]
@@ -235,23 +287,15 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     tab["hot"] = dict(ea_w=ea * tab["w"], ei_w2=2.0 * ei * tab["w"], rho_a_w=rho_a * tab["w"],
                       ea_w_one_eps0=ea * tab["w"] * (1.0 + eps0),
                       curved=bool(np.any(k0 != 0.0)))
-    rows = np.flatnonzero(target >= 0)
-    selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
-    contiguous = selection and rows.size and rows[-1] - rows[0] + 1 == rows.size
-    for arr in (q0, eps0, k0, q_fixed, rows,
+    for arr in (q0, eps0, k0,
                 *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
                 *(v for v in tab.values() if isinstance(v, np.ndarray))):
         arr.setflags(write=False)
     return Model(element=kern.ELEMENT, strain=strain, mesh=mesh,
                  supports=tuple(sorted(supports.items())), kernels=kern, q0=q0, eps0=eps0,
-                 k0=k0, mass_matrix=assembly.global_csr(me, dim, q0.size),
-                 line_map=_line_map(mesh.lengths, dim, mesh.n_nodes), target=target,
-                 coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(),
-                 pattern=assembly.make_pattern(mesh.n_elements, dim, target, coef),
-                 mass_elements=me, length=float(np.sum(mesh.lengths)), free_rows=rows,
-                 pattern_is_selection=selection,
-                 free_slice=slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else None,
-                 **tab, **mat)
+                 k0=k0, mass_matrix=assembly.global_csr(me, lay["dof_index"], q0.size),
+                 line_map=_line_map(mesh.lengths, tab["element_index"], dim, q0.size),
+                 mass_elements=me, length=float(np.sum(mesh.lengths)), **lay, **tab, **mat)
 
 
 def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus, density,
@@ -276,7 +320,7 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     second_moment : float
         Second moment of area I [m^4], > 0.
     root : {"free", "pinned", "clamped"}
-        Support of node 0 (see :mod:`ancf_model.dofs`).
+        Support of the root node (node 0; see :mod:`ancf_model.dofs`).
     origin : sequence of float, optional
         Root position [m]; default the origin.
     direction : sequence of float, optional
@@ -286,7 +330,10 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     damping : float
         Stiffness-proportional strain-rate damping time mu [s], >= 0.
     supports : dict, optional
-        Further supports ``node -> kind`` (0-based, -1 the tip).
+        Further supports ``node -> kind``: 0-based node indices, negative
+        ones counting from the end of the node list as in Python (so -1 is
+        the tip of a chain-numbered beam).  An entry for the root node
+        overrides ``root``.
     """
     dim = _element_dim(element)
     length = positive("length", length, "m")
@@ -296,12 +343,12 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     direction = vector("direction", unit, dim, nonzero=True)
     mesh = straight_mesh(length, n_elements, origin, direction)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
-                       _supports(root, supports, mesh.n_nodes), strain, damping)
+                       _supports(root, supports, mesh), strain, damping)
 
 
-def beam_from_nodes(element: str, positions, slopes, *, youngs_modulus, density, area,
-                    second_moment, root: str = "clamped", strain: str = "elastic-line",
-                    damping=0.0, supports=None) -> Model:
+def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, youngs_modulus,
+                    density, area, second_moment, root: str = "clamped",
+                    strain: str = "elastic-line", damping=0.0, supports=None) -> Model:
     """A beam through given nodes: any (e.g. curved) stress-free reference.
 
     Parameters
@@ -311,6 +358,14 @@ def beam_from_nodes(element: str, positions, slopes, *, youngs_modulus, density,
     slopes : array_like, shape (n_nodes, dim)
         Reference slope vectors dr/dx [1]; unit tangents for an unstretched
         reference.  Element lengths are the arc lengths of the Hermite curve.
+    connectivity : array_like of int, shape (n_nodes - 1, 2), optional
+        Node indices ``(a, b)`` of each element, which runs from node ``a``
+        to node ``b`` (default: the chain ``0-1-2-...``).  Any numbering of
+        the nodes and any order of the elements give the same physics, but
+        the elements must form one unbranched beam oriented from root to
+        tip that uses every node (see :func:`ancf_model.mesh.beam_ends`):
+        the root is the node that ends no element (its support is
+        ``root``), the tip the node that starts none (``.tip`` of results).
 
     The remaining parameters are as in :func:`straight_beam`.
     """
@@ -324,11 +379,9 @@ def beam_from_nodes(element: str, positions, slopes, *, youngs_modulus, density,
             or np.any(np.sum(slo * slo, axis=1) == 0.0):
         raise ValueError(f"slopes must be a finite, non-zero array of shape {pos.shape}, "
                          f"got shape {slo.shape}")
-    if np.any(np.sum((pos[1:] - pos[:-1]) ** 2, axis=1) == 0.0):
-        raise ValueError("positions must not repeat a node (zero-length element)")
-    mesh = mesh_from_nodes(pos, slo)
+    mesh = mesh_from_nodes(pos, slo, connectivity)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
-                       _supports(root, supports, mesh.n_nodes), strain, damping)
+                       _supports(root, supports, mesh), strain, damping)
 
 
 def _element_dim(element) -> int:

@@ -7,10 +7,12 @@ Conventions (written down once for the whole package)
   configuration, so strains are measured per unit reference length.
 * DOF order is node-major: node ``k`` carries ``[r (dim), r' (dim)]`` where
   ``r' = dr/dx`` is the (finite, unnormalised) slope vector.  An element's
-  12 (3D) or 8 (2D) DOFs are the two nodes' DOFs, contiguous in ``q``.
+  12 (3D) or 8 (2D) DOFs are its two nodes' DOFs (``Model.dof_index``).
 * Nodal-vector index: the global coordinate vector viewed as
-  ``q.reshape(2 * n_nodes, dim)``; element ``e`` uses rows ``2e .. 2e+3``
-  (r_a, r'_a, r_b, r'_b), which is the order of the Hermite functions.
+  ``q.reshape(2 * n_nodes, dim)``; element ``e`` from node ``a`` to node
+  ``b`` (``mesh.connectivity[e]``) uses rows ``2a, 2a+1, 2b, 2b+1``
+  (r_a, r'_a, r_b, r'_b; ``Model.element_index``), the order of the
+  Hermite functions.  For the chain ``0-1-2-...`` these are ``2e .. 2e+3``.
 * Residual sign: ``r(q, v, a) = M a + Q_int(q, v) - Q_ext(t, q)``.
   ``Q_int = dU/dq`` (+ damping) is the *internal* force; the tangent
   stiffness is ``K = dQ_int/dq``.

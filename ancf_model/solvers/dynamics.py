@@ -17,7 +17,8 @@ continuous one up to the midpoint-rule error of the elastic forces.
 
 Nonlinear solve: modified Newton on ``q_{n+1}``.  The iteration matrix
 ``S = (1-alpha_m)/((1-alpha_f) beta h^2) M + K + gamma/(beta h) C`` is
-factored (banded Cholesky) and reused across iterations and steps; it is
+factored (banded Cholesky, or sparse LU for wide bands: see
+:mod:`ancf_model.solvers.linear`) and reused across iterations and steps; it is
 refactored when the step size changes or convergence slows.  The
 predictor extrapolates with constant acceleration.  A step whose Newton
 iteration fails is halved (``max_halvings`` times) before failure is
@@ -33,8 +34,7 @@ from ..loads import Loading, torque_force
 from ..postprocess import energies, reactions
 from ..state import State
 from ..validation import count, finite_array, positive
-from . import checkpoint, timegrid
-from .linear import BandedFactor
+from . import checkpoint, linear, timegrid
 
 logger = logging.getLogger(__name__)
 
@@ -102,7 +102,7 @@ class GeneralizedAlpha:
         if not math.isfinite(float(t0)):
             raise ValueError(f"t0 must be finite [s], got {t0!r}")
         self.loading = Loading(model, gravity, forces, torques, distributed)
-        self._mass_band = assembly.banded(model, model.mass_elements)
+        self._mass_band = assembly.reduced(model, model.mass_elements)
         q = finite_array("q0", model.q0 if q0 is None else q0, model.n_dof)
         q = model.expand(model.reduce(q - model.q_fixed))
         v = model.T @ model.reduce(finite_array("v0", np.zeros(model.n_dof) if v0 is None else v0,
@@ -118,7 +118,8 @@ class GeneralizedAlpha:
     def _initial_acceleration(self, q, v):
         _, f, m = self._loads_now
         r = self._balance(q, v, np.zeros_like(q), f, m)
-        return self.model.T @ BandedFactor(self._mass_band).solve(-self.model.reduce(r))
+        return self.model.T @ linear.factorize(self.model, self._mass_band).solve(
+            -self.model.reduce(r))
 
     def _balance(self, q, v, acc, forces, torques):
         """Full residual ``M acc + Q_int(q, v) - Q_ext(q)``."""
@@ -164,11 +165,11 @@ class GeneralizedAlpha:
         mdl = self.model
         # d(residual)/dq_{n+1} = (1 - af) S: factored so that dz = (...)^-1 (-r)
         ab = (1.0 - am) / (beta * h * h) * self._mass_band
-        ab = ab + (1.0 - af) * assembly.banded(mdl, assembly.element_kernels(mdl, q, 2)[2])
+        ab = ab + (1.0 - af) * assembly.reduced(mdl, assembly.element_kernels(mdl, q, 2)[2])
         if mdl.damping > 0.0:
             ce = assembly.damping_kernels(mdl, q, np.zeros_like(q), matrix=True)[1]
-            ab = ab + (1.0 - af) * gamma / (beta * h) * assembly.banded(mdl, ce)
-        self._factor = BandedFactor(ab)
+            ab = ab + (1.0 - af) * gamma / (beta * h) * assembly.reduced(mdl, ce)
+        self._factor = linear.factorize(mdl, ab)
         self._factor_q, self._factor_h = q.copy(), h
         self.n_factorizations += 1
 

@@ -70,7 +70,7 @@ class StaticResult:
     positions, slopes : ndarray, shape (n_nodes, dim)
         Nodal positions [m] and slope vectors [1].
     tip : ndarray, shape (dim,)
-        Position of the last node [m].
+        Position of the tip node (the mesh's node set ``"tip"``) [m].
     iterations : int
         Newton iterations over all increments.
     residual : float
@@ -208,8 +208,9 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     ----------
     model : Model
     forces : dict or array, optional
-        Nodal forces [N]: ``{node: vector}`` (0-based, -1 the tip) or an
-        array (n_nodes, dim).
+        Nodal forces [N]: ``{node: vector}`` (0-based; negative indices count
+        from the end, -1 the last node: the tip of a chain) or an array
+        (n_nodes, dim).
     torques : dict or array, optional
         Nodal torques [N m]: scalars about +z in 2D, vectors in 3D.
     gravity : sequence of float, optional
@@ -266,8 +267,9 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
             break
     res = float(np.max(np.abs(_residual(model, loading, q, lam))))
     pos, slo = model.nodal(q)
-    return StaticResult(lam >= 1.0, message, q, pos.copy(), slo.copy(), pos[-1].copy(),
-                        total, res, lam, accepted, _stable(model, loading, q, lam, mass))
+    return StaticResult(lam >= 1.0, message, q, pos.copy(), slo.copy(),
+                        pos[model.tip_node].copy(), total, res, lam, accepted,
+                        _stable(model, loading, q, lam, mass))
 
 
 def _stable(model, loading, q, lam, mass) -> bool:
