@@ -244,6 +244,16 @@ def _layout(mesh: BeamMesh, q0: np.ndarray, dim: int, supports: dict,
                 dof_index=dof_index, chain=chain, linear_solver=linear.choose(pattern))
 
 
+def _warn_if_curved_3d(dim: int, k0: np.ndarray) -> None:
+    """Warn (:class:`CurvedReferenceWarning`) for a curved ``beam3d`` reference."""
+    if dim == 3 and np.any(k0 != 0.0):
+        warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
+                      "(a cable without torsion: two zero-stiffness modes per element); "
+                      "static solves may find out-of-plane instabilities, and loads out "
+                      "of the plane of curvature meet no bending resistance",
+                      CurvedReferenceWarning, stacklevel=4)
+
+
 def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
                 second_moment, supports: dict, strain: str = "elastic-line",
                 damping=0.0) -> Model:
@@ -273,12 +283,7 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
     # a curvature below 1e-9 / l is round-off of a straight reference: make it
     # exactly zero, so that the 3D energy is the smooth |k|^2 / 2 there
     k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)
-    if dim == 3 and np.any(k0 != 0.0):
-        warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
-                      "(a cable without torsion: two zero-stiffness modes per element); "
-                      "static solves may find out-of-plane instabilities, and loads out "
-                      "of the plane of curvature meet no bending resistance",
-                      CurvedReferenceWarning, stacklevel=3)
+    _warn_if_curved_3d(dim, k0)
     lay = _layout(mesh, q0, dim, supports, tab["element_index"])
     me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
     rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \

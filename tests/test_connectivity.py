@@ -131,6 +131,8 @@ def test_a_shuffled_pendulum_swings_like_the_chain(path):
 
 
 @pytest.mark.parametrize("path", PATHS)
+# a curved beam3d reference warns (no out-of-plane stiffness); the comparison holds regardless
+@pytest.mark.filterwarnings("ignore::ancf_model.CurvedReferenceWarning")
 def test_a_shuffled_damped_3d_beam_under_loads_moves_like_the_chain(path):
     chain, other, perm = pair("beam3d", 6, path, curved=True, root="clamped", damping=1e-3)
     tq = np.array([0.0, 0.0, 2e-3])
