@@ -5,15 +5,32 @@ eigenvalues ``omega^2`` are negative: there is no real frequency.  Such
 modes are reported as ``omega = nan`` with their ``omega_squared``, and the
 result's ``stable`` flag is False.  Eigenvalues within the round-off
 threshold ``tau`` of :mod:`ancf_model.solvers.stability` of zero are
-rigid-body (neutral) modes, ``omega = 0``.  Cost: a dense generalized
-symmetric eigen-solve, ``O(n^3)`` for n free coordinates.
+rigid-body (neutral) modes, ``omega = 0``.
+
+Cost: up to ``MAX_DENSE`` free coordinates a dense generalized symmetric
+eigen-solve, ``O(n^3)``.  Larger models use sparse Lanczos (``eigsh``) in
+shift-invert mode about a shift ``sigma`` below the lowest eigenvalue, so
+that the eigenvalues nearest ``sigma`` are the lowest ones: ``sigma``
+starts at ``-SHIFT_TAUS * tau`` and is pushed down by factors of
+``SHIFT_GROWTH`` until ``K - sigma M`` is positive definite (one banded
+Cholesky each, see :func:`ancf_model.solvers.stability.exceeds`); the
+shift-inverted operator is solved with the model's own factorization
+(:func:`ancf_model.solvers.linear.factorize`).
 """
 import numpy as np
 import scipy.linalg as sla
+from scipy.sparse.linalg import LinearOperator, eigsh
 
 from .. import assembly
 from ..validation import count
-from . import stability
+from . import linear, stability
+
+#: most free coordinates solved by the dense eigen-solver (about 0.3 s at 1000)
+MAX_DENSE = 1000
+#: first shift of the sparse path, in units of -tau: just below the rigid-body zeros
+SHIFT_TAUS = 10.0
+#: factor by which the shift is pushed down while K - sigma M is not definite
+SHIFT_GROWTH = 10.0
 
 
 class EigenModes(tuple):
@@ -73,16 +90,39 @@ def eigen_modes(model, n_modes: int = 4, about=None):
         [1/s^2] (negative for unstable modes) and ``stable``.
     """
     n_modes, q = _check(model, n_modes, about)
-    k = assembly.reduced_csr(model, assembly.element_kernels(model, q, 2)[2])
+    ke = assembly.element_kernels(model, q, 2)[2]
+    k = assembly.reduced_csr(model, ke)
     m = assembly.reduced_csr(model, model.mass_elements)
-    tau = stability.shift(stability.band(k, model.pattern.u),
-                          assembly.banded(model, model.mass_elements))
-    lam, phi = sla.eigh(k.toarray(), m.toarray(), subset_by_index=(0, n_modes - 1))
+    kb, mb = stability.band(k, model.pattern.u), assembly.banded(model, model.mass_elements)
+    tau = stability.shift(kb, mb)
+    if model.n_red <= MAX_DENSE or n_modes >= model.n_red - 1:
+        lam, phi = sla.eigh(k.toarray(), m.toarray(), subset_by_index=(0, n_modes - 1))
+    else:
+        lam, phi = _lowest_sparse(model, ke, (k, m), (kb, mb), n_modes, tau)
     full = (model.T @ phi).T.reshape(n_modes, model.n_nodes, 2, model.dim)[:, :, 0]
     scale = np.max(np.abs(full.reshape(n_modes, -1)), axis=1)
     full = full / np.where(scale > 0, scale, 1.0)[:, None, None]
     omega = np.where(lam < -tau, np.nan, np.sqrt(np.maximum(lam, 0.0)))
     return EigenModes(omega, full, lam, bool(lam[0] >= -tau))
+
+
+def _lowest_sparse(model, ke, matrices, bands, n_modes, tau):
+    """The ``n_modes`` lowest eigenpairs of ``(K, M)`` by shift-invert Lanczos.
+
+    ``ke`` are the element tangents, ``matrices`` the reduced ``(K, M)``
+    (CSR), ``bands`` the same in band storage.  The shift ``sigma`` lies
+    below every eigenvalue (``K - sigma M`` positive definite), so the
+    eigenvalues nearest it are the lowest.
+    """
+    sigma = -SHIFT_TAUS * tau
+    while not stability.exceeds(*bands, sigma):
+        sigma *= SHIFT_GROWTH
+    shifted = assembly.reduced(model, ke - sigma * model.mass_elements)
+    op = LinearOperator(matrices[0].shape, matvec=linear.factorize(model, shifted).solve,
+                        dtype=float)
+    lam, phi = eigsh(matrices[0], n_modes, M=matrices[1], sigma=sigma, which="LM", OPinv=op)
+    order = np.argsort(lam)
+    return lam[order], phi[:, order]
 
 
 def natural_frequencies(model, n_modes: int = 4, about=None) -> np.ndarray:
