@@ -119,6 +119,15 @@ def test_a_shuffled_beam_has_the_static_equilibrium_of_the_chain(element, curved
 
 
 @pytest.mark.parametrize("path", PATHS)
+def test_a_shuffled_pinned_beam_hangs_like_the_chain_from_a_singular_start(path):
+    chain, other, perm = pair("beam2d", 8, path, root="pinned")
+    a = am.solve_static(chain, gravity=(0.0, -9.81))
+    b = am.solve_static(other, gravity=(0.0, -9.81))
+    assert a.success and b.success and a.tip[1] < -1.0  # it hangs (L = 1.2 m)
+    assert relative(a.q, in_chain_order(other, perm, b.q)) < SAME_PHYSICS
+
+
+@pytest.mark.parametrize("path", PATHS)
 def test_a_shuffled_pendulum_swings_like_the_chain(path):
     chain, other, perm = pair("beam2d", 12, path, root="pinned")
     run = dict(t_end=0.2, dt=1e-4, gravity=(0.0, -9.81), save_every=100)

@@ -9,7 +9,9 @@ increments: full Newton steps converge fastest for ANCF beams (a residual
 or energy line search stalls on the stiff axial terms after the first,
 linear-looking step), so a step is only shortened when it leads to a
 non-finite residual, and an increment is rejected when the iterations
-diverge or do not converge in ``max_iter``.
+diverge or do not converge in ``max_iter``.  The Newton systems are solved by
+SuperLU with the COLAMD order (:class:`ancf_model.solvers.linear.SparseFactor`):
+the tangent is unsymmetric under 3D torques.
 
 Singular starts.  A tangent that is not positive definite at the start of
 an increment (a free rotation about a pin at zero stress, a cable with no
@@ -35,13 +37,11 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from .. import assembly
 from ..loads import Loading, torque_stiffness
 from ..validation import count, finite_array, positive
-from . import stability
-from .linear import BandedFactor
+from . import linear, stability
 
 #: initial regularisation of a singular start, times |M^-1 r|_max / L [1/s^2]
 REGULARISATION = 1.0
@@ -141,8 +141,8 @@ def _newton(model, loading, q, lam, max_iter, tol, fscale, mass):
                 mu0 = _initial_shift(model, mass, r)
             mu = 0.0 if definite else max(mu0 * min(1.0, res / res0) * DECAY ** (k - 1), tau)
         try:
-            dz = splu(tangent + mu * mass.csr if mu > 0.0 else tangent).solve(-r)
-        except (RuntimeError, ValueError) as err:
+            dz = linear.SparseFactor(tangent + mu * mass.csr if mu > 0.0 else tangent).solve(-r)
+        except np.linalg.LinAlgError as err:
             return False, q, k, res, _singular_message(model, tangent, mass, err)
         if not np.all(np.isfinite(dz)):
             return False, q, k, res, "Newton increment is not finite"
@@ -185,7 +185,8 @@ def _initial_shift(model, mass, r) -> float:
     times ``REGULARISATION``: the first step turns a pinned pendulum by
     about a radian (and ``MAX_STEP`` limits it further).
     """
-    acc = model.nodal(model.lift(BandedFactor(mass.band).solve(r)))[0]
+    mass_factor = linear.factorize(model, assembly.reduced(model, model.mass_elements))
+    acc = model.nodal(model.lift(mass_factor.solve(r)))[0]
     return REGULARISATION * float(np.max(np.abs(acc))) / model.length
 
 
