@@ -129,14 +129,24 @@ def mesh_from_nodes(positions, slopes, connectivity=None) -> BeamMesh:
 
     ``connectivity`` (n_elements, 2) of node indices defaults to the chain
     ``0-1-2-...``; any other must describe one beam (see :func:`beam_ends`).
+    Each element runs from its first node to its second, so both its nodes'
+    slopes must point along the chord (positive dot product); otherwise the
+    Hermite curve would double back (a ValueError).
     """
     positions = np.array(positions, dtype=float)
     slopes = np.array(slopes, dtype=float)
     n = positions.shape[0]
     conn = chain(n - 1) if connectivity is None else check_connectivity(connectivity, n, 2)
     root, tip = beam_ends(conn, n)
-    if np.any(np.sum((positions[conn[:, 1]] - positions[conn[:, 0]]) ** 2, axis=1) == 0.0):
+    chords = positions[conn[:, 1]] - positions[conn[:, 0]]
+    if np.any(np.sum(chords**2, axis=1) == 0.0):
         raise ValueError("positions must not repeat a node (zero-length element)")
+    against = np.flatnonzero(np.any(np.einsum("ed,end->en", chords, slopes[conn]) <= 0.0, axis=1))
+    if against.size:
+        e = int(against[0])
+        raise ValueError(f"slopes: a slope of element {e} (connectivity {conn[e].tolist()}) points "
+                         "against the element, which runs from its first node to its second; "
+                         "reverse the element or the slopes")
     return beam_mesh(positions, slopes, conn, _arc_lengths(positions, slopes, conn), root, tip)
 
 

@@ -62,6 +62,13 @@ def test_zero_length_elements_are_refused_for_any_numbering():
         am.beam_from_nodes("beam2d", pos, slo, connectivity=[[1, 0], [0, 2]], **MATERIAL)
 
 
+def test_slopes_against_the_element_direction_are_refused():
+    pos, slo = nodes(3)
+    with pytest.raises(ValueError, match="slope of element 1 .* points against"):
+        # element 1 runs from node 2 (x = 2) to node 1 (x = 1), its slopes point +x
+        am.beam_from_nodes("beam2d", pos, slo, connectivity=[[0, 2], [2, 1]], **MATERIAL)
+
+
 def shuffled_model(element="beam2d", n=5, **kw):
     dim = 2 if element == "beam2d" else 3
     perm = np.random.default_rng(7).permutation(n + 1)
