@@ -191,3 +191,17 @@ def test_bending_mode_shapes_analytic(mode):
     # 1e-5 keeps a margin of 14 for mode 3 and rejects any wrong shape.
     assert np.max(np.abs(got - ref)) < 1e-5 * abs(ref[-1])
     assert np.max(np.abs(shapes[mode, :, 0])) < 1e-8 * np.max(np.abs(shapes[mode, :, 1]))
+
+
+@pytest.mark.parametrize("n_elements", [8, 200])  # dense path; 200 has a large tau
+def test_free_free_beam_rigid_modes_are_zero(n_elements):
+    """A free beam has 3 planar rigid-body modes (omega exactly 0, not the root of their
+    round-off) and then the free-free bending mode (beta L = 4.73004074, Blevins 1979)."""
+    E, rho, L, A, I = 2.07e11, 7800.0, 2.0, 0.01, 0.1**4 / 12
+    model = am.straight_beam("beam2d", length=L, n_elements=n_elements, youngs_modulus=E,
+                             density=rho, area=A, second_moment=I, root="free")
+    result = am.eigen_modes(model, n_modes=4)
+    assert np.all(result.omega[:3] == 0.0) and result.stable
+    exact = 4.73004074**2 * np.sqrt(E * I / (rho * A * L**4))
+    # cubic Hermite elements converge like h^4: 8 elements are within 1e-5 here
+    assert result.omega[3] == pytest.approx(exact, rel=1e-4)

@@ -3,9 +3,11 @@
 About an unstable state (a column beyond its buckling load) the lowest
 eigenvalues ``omega^2`` are negative: there is no real frequency.  Such
 modes are reported as ``omega = nan`` with their ``omega_squared``, and the
-result's ``stable`` flag is False.  Eigenvalues within the round-off
-threshold ``tau`` of :mod:`ancf_model.solvers.stability` of zero are
-rigid-body (neutral) modes, ``omega = 0``.
+result's ``stable`` flag is False (below ``-tau``, the threshold of
+:mod:`ancf_model.solvers.stability`).  Eigenvalues within ``NEUTRAL * tau``
+of zero (about the round-off of the eigen-solve) are rigid-body (neutral)
+modes, ``omega = 0``; between that and ``-tau`` a mode is neutral within
+round-off and reported with the root of ``|omega^2|``.
 
 Cost: up to ``MAX_DENSE`` free coordinates a dense generalized symmetric
 eigen-solve, ``O(n^3)``.  Larger models use sparse Lanczos (``eigsh``) in
@@ -25,6 +27,10 @@ from .. import assembly
 from ..validation import count
 from . import linear, stability
 
+#: |omega^2| below NEUTRAL * tau is a neutral (rigid-body) mode, omega = 0: tau is
+#: 1e-12 of the largest K_ii / M_ii, so this is 1e-14 of it, ~45 times the round-off
+#: (eps * largest eigenvalue) of the eigen-solve
+NEUTRAL = 1e-2
 #: most free coordinates solved by the dense eigen-solver (about 0.3 s at 1000)
 MAX_DENSE = 1000
 #: first shift of the sparse path, in units of -tau: just below the rigid-body zeros
@@ -102,7 +108,8 @@ def eigen_modes(model, n_modes: int = 4, about=None):
     full = (model.T @ phi).T.reshape(n_modes, model.n_nodes, 2, model.dim)[:, :, 0]
     scale = np.max(np.abs(full.reshape(n_modes, -1)), axis=1)
     full = full / np.where(scale > 0, scale, 1.0)[:, None, None]
-    omega = np.where(lam < -tau, np.nan, np.sqrt(np.maximum(lam, 0.0)))
+    neutral = np.abs(lam) <= NEUTRAL * tau  # rigid-body modes: round-off of a zero
+    omega = np.where(lam < -tau, np.nan, np.sqrt(np.where(neutral, 0.0, np.abs(lam))))
     return EigenModes(omega, full, lam, bool(lam[0] >= -tau))
 
 
