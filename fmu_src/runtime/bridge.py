@@ -241,15 +241,21 @@ class Instance:
                                       "modelDescription.xml capability flags)")
 
     # ------------------------------------------------------------ variable access
+    def _value_references(self, where: str, vr_address: int, count: int, address: int):
+        """``(None, vrs)``, or ``(status, None)`` for NULL buffers or an absurd count."""
+        if count and not (vr_address and address):
+            return self._refuse(where, "vr or value is NULL"), None
+        if count > MAX_NVR:
+            return self._refuse(where, f"nvr = {count} is more than {MAX_NVR}"), None
+        return None, list((ctypes.c_uint * count).from_address(vr_address)) if count else []
+
     @_entry("fmi2Get")
     def get(self, kind: str, vr_address: int, count: int, address: int) -> int:
         """fmi2Get<kind> of ``count`` values."""
         where = f"fmi2Get{kind}"
-        if count and not (vr_address and address):
-            return self._refuse(where, "vr or value is NULL")
-        if count > MAX_NVR:
-            return self._refuse(where, f"nvr = {count} is more than {MAX_NVR}")
-        vrs = list((ctypes.c_uint * count).from_address(vr_address)) if count else []
+        refused, vrs = self._value_references(where, vr_address, count, address)
+        if refused is not None:
+            return refused
         values = []
         status = self._call(where, lambda: values.extend(
             getattr(self.slave, f"get_{kind.lower()}")(vrs)))
@@ -267,11 +273,9 @@ class Instance:
     def set(self, kind: str, vr_address: int, count: int, address: int) -> int:
         """fmi2Set<kind> of ``count`` values."""
         where = f"fmi2Set{kind}"
-        if count and not (vr_address and address):
-            return self._refuse(where, "vr or value is NULL")
-        if count > MAX_NVR:
-            return self._refuse(where, f"nvr = {count} is more than {MAX_NVR}")
-        vrs = list((ctypes.c_uint * count).from_address(vr_address)) if count else []
+        refused, vrs = self._value_references(where, vr_address, count, address)
+        if refused is not None:
+            return refused
         values = list((_C_TYPES[kind] * count).from_address(address)) if count else []
         if kind == "Boolean":
             values = [bool(v) for v in values]
