@@ -31,10 +31,10 @@ import numpy as np
 
 from .. import assembly
 from ..loads import Loading, torque_force
-from ..postprocess import energies, reactions
 from ..state import State
 from ..validation import count, finite_array, positive
-from . import checkpoint, linear, timegrid
+from . import linear, timegrid
+from .readout import StateAccess
 
 logger = logging.getLogger(__name__)
 
@@ -50,7 +50,7 @@ def coefficients(rho_inf: float) -> tuple[float, float, float, float]:
     return am, af, gamma, 0.25 * (1.0 - am + af) ** 2
 
 
-class GeneralizedAlpha:
+class GeneralizedAlpha(StateAccess):
     """Generalized-alpha stepper in the style of scipy's ``OdeSolver``.
 
     Parameters
@@ -350,36 +350,3 @@ class GeneralizedAlpha:
     def step(self) -> None:
         """Advance by one step of ``h_max`` (with halving); sets ``status``."""
         self.step_to(self.state.t + self.h_max)
-
-    def positions(self) -> np.ndarray:
-        """Nodal positions (n_nodes, dim) [m]."""
-        return self.model.nodal(self.state.q)[0].copy()
-
-    def velocities(self) -> np.ndarray:
-        """Nodal velocities (n_nodes, dim) [m/s]."""
-        return self.model.nodal(self.state.v)[0].copy()
-
-    def energies(self) -> dict:
-        """Kinetic, strain and gravity potential energy [J]; ``work`` of loads."""
-        s = self.state
-        out = energies(self.model, self.loading, s.q, s.v)
-        out["work"] = self.work
-        return out
-
-    def reaction(self) -> np.ndarray:
-        """Support forces on the beam (n_nodes, dim) [N], zero at free nodes."""
-        s = self.state
-        return reactions(self.model, self._balance(s.q, s.v, s.a, *self._loads_at(s.t)))
-
-    def get_state(self) -> dict:
-        """Complete state as plain data (see :mod:`ancf_model.solvers.checkpoint`)."""
-        return checkpoint.get_state(self)
-
-    def set_state(self, data: dict) -> None:
-        """Restore a state from :meth:`get_state`; ValueError if malformed.
-
-        Nothing is changed when the data are refused.  The saved loads become
-        the constant loads; time functions ``forces(t)``, ``torques(t)`` of
-        this integrator stay in force (see :mod:`.checkpoint`).
-        """
-        checkpoint.restore(self, data)

@@ -1,0 +1,46 @@
+"""What a stepper exposes of its state: positions, energies, reactions, checkpoints.
+
+A mixin of :class:`ancf_model.GeneralizedAlpha`; it needs ``model``,
+``state``, ``loading``, ``work``, ``_balance`` and ``_loads_at``.
+"""
+import numpy as np
+
+from ..postprocess import energies, reactions
+from . import checkpoint
+
+
+class StateAccess:
+    """Read-out and checkpoint methods of a stepper (see the module docstring)."""
+
+    def positions(self) -> np.ndarray:
+        """Nodal positions (n_nodes, dim) [m]."""
+        return self.model.nodal(self.state.q)[0].copy()
+
+    def velocities(self) -> np.ndarray:
+        """Nodal velocities (n_nodes, dim) [m/s]."""
+        return self.model.nodal(self.state.v)[0].copy()
+
+    def energies(self) -> dict:
+        """Kinetic, strain and gravity potential energy [J]; ``work`` of loads."""
+        s = self.state
+        out = energies(self.model, self.loading, s.q, s.v)
+        out["work"] = self.work
+        return out
+
+    def reaction(self) -> np.ndarray:
+        """Support forces on the beam (n_nodes, dim) [N], zero at free nodes."""
+        s = self.state
+        return reactions(self.model, self._balance(s.q, s.v, s.a, *self._loads_at(s.t)))
+
+    def get_state(self) -> dict:
+        """Complete state as plain data (see :mod:`ancf_model.solvers.checkpoint`)."""
+        return checkpoint.get_state(self)
+
+    def set_state(self, data: dict) -> None:
+        """Restore a state from :meth:`get_state`; ValueError if malformed.
+
+        Nothing is changed when the data are refused.  The saved loads become
+        the constant loads; time functions ``forces(t)``, ``torques(t)`` of
+        this integrator stay in force (see :mod:`.checkpoint`).
+        """
+        checkpoint.restore(self, data)
