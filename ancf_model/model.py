@@ -12,7 +12,7 @@ from types import ModuleType
 import numpy as np
 import scipy.sparse as sp
 
-from . import assembly, dofs
+from . import assembly, constraints, dofs
 from .validation import count, positive, vector
 from .elements import KERNELS, STRAIN_MODELS
 from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING, BeamElement, axial_strain, hermite
@@ -50,6 +50,8 @@ class Model:
         E [Pa], rho [kg/m^3], A [m^2], I [m^4], damping time mu [s].
     mesh : BeamMesh
     supports : tuple of (node, kind)
+        ``kind`` is ``"free"``, ``"pinned"``, ``"clamped"`` or a
+        :class:`~ancf_model.constraints.Prescribed`.
     length : float
         Reference length L [m].
     w : ndarray, shape (n_elements, n_gauss)
@@ -71,6 +73,10 @@ class Model:
     linear_solver : {"banded", "sparse"}
         How reduced matrices are stored and factored, chosen from the
         pattern (see :func:`ancf_model.solvers.linear.choose`).
+    prescribed : tuple of (node, Prescribed)
+        The driven nodes (see :mod:`ancf_model.constraints`), by node.
+    prescribed_dofs : ndarray of int, shape (k dim,)
+        Their position coordinates, in that order.
     """
 
     element: BeamElement
@@ -110,6 +116,8 @@ class Model:
     dof_index: np.ndarray
     chain: bool
     linear_solver: str
+    prescribed: tuple
+    prescribed_dofs: np.ndarray
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -166,25 +174,6 @@ class Model:
         return x[:, 0], x[:, 1]
 
 
-def _supports(root: str, supports, mesh: BeamMesh) -> dict:
-    """``node -> kind`` with non-negative nodes; ``root`` applies to the root node
-    unless ``supports`` names it (negative indices count from the end of the node list).
-    """
-    n_nodes = mesh.n_nodes
-    if root not in dofs.SUPPORTS:
-        raise ValueError(f"root must be one of {dofs.SUPPORTS}, got {root!r}")
-    out = {}
-    for node, kind in ({} if supports is None else dict(supports)).items():
-        if kind not in dofs.SUPPORTS:
-            raise ValueError(f"support at node {node} must be one of {dofs.SUPPORTS}, got {kind!r}")
-        if not isinstance(node, (int, np.integer)) or not -n_nodes <= node < n_nodes:
-            raise ValueError(f"support node index must be an integer in [{-n_nodes}, "
-                             f"{n_nodes - 1}], got {node!r}")
-        out[int(node) % n_nodes] = kind
-    out.setdefault(int(mesh.node_sets["root"][0]), root)
-    return out
-
-
 def _mass_elements(lengths: np.ndarray, dim: int, rho_a: float) -> np.ndarray:
     l = lengths[:, None, None]
     me = rho_a * l / 420.0 * _MASS[None] * l ** _MASS_POW[None]
@@ -229,16 +218,17 @@ def _layout(mesh: BeamMesh, q0: np.ndarray, dim: int, supports: dict,
     """
     chain = mesh.is_chain
     order = None if chain else assembly.fill_order(mesh.connectivity, mesh.n_nodes)
-    target, coef, q_fixed = dofs.reduction(q0, dim, supports, order)
+    target, coef, q_fixed = dofs.reduction(q0, dim, constraints.kinds(supports), order)
+    prescribed, prescribed_dofs = constraints.prescribed_dofs(supports, dim)
     T = dofs.reduction_matrix(target, coef)
     rows = np.flatnonzero(target >= 0)
     selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
     contiguous = selection and rows.size and rows[-1] - rows[0] + 1 == rows.size
     dof_index = assembly.element_dofs(element_index, dim)
     pattern = assembly.make_pattern(dof_index, target, coef)
-    for arr in (q_fixed, rows, dof_index):
+    for arr in (q_fixed, rows, dof_index, prescribed_dofs):
         arr.setflags(write=False)
-    return dict(target=target, coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(), pattern=pattern,
+    return dict(prescribed=prescribed, prescribed_dofs=prescribed_dofs, target=target, coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(), pattern=pattern,
                 free_rows=rows, pattern_is_selection=selection,
                 free_slice=slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else None,
                 dof_index=dof_index, chain=chain, linear_solver=linear.choose(pattern))
@@ -337,7 +327,10 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     supports : dict, optional
         Further supports ``node -> kind``: 0-based node indices, negative
         ones counting from the end of the node list as in Python (so -1 is
-        the tip of a chain-numbered beam).  An entry for the root node
+        the tip of a chain-numbered beam).  A kind is ``"free"``,
+        ``"pinned"``, ``"clamped"`` or a prescribed motion
+        ``Prescribed(position=f, velocity=df, acceleration=ddf)`` (see
+        :mod:`ancf_model.constraints`).  An entry for the root node
         overrides ``root``.
     """
     dim = _element_dim(element)
@@ -348,7 +341,8 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     direction = vector("direction", unit, dim, nonzero=True)
     mesh = straight_mesh(length, n_elements, origin, direction)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
-                       _supports(root, supports, mesh), strain, damping)
+                       constraints.parse_supports(root, supports, mesh, dim), strain,
+                       damping)
 
 
 def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, youngs_modulus,
@@ -386,7 +380,8 @@ def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, young
                          f"got shape {slo.shape}")
     mesh = mesh_from_nodes(pos, slo, connectivity)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
-                       _supports(root, supports, mesh), strain, damping)
+                       constraints.parse_supports(root, supports, mesh, dim), strain,
+                       damping)
 
 
 def _element_dim(element) -> int:

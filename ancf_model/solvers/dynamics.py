@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from .. import assembly
+from .. import assembly, constraints
 from ..loads import Loading, torque_force
 from ..state import State
 from ..validation import count, finite_array, positive
@@ -56,6 +56,9 @@ class GeneralizedAlpha(StateAccess):
     Parameters
     ----------
     model : Model
+        Its supports may prescribe motion (:mod:`ancf_model.constraints`):
+        the driven coordinates follow their functions of time exactly, and
+        their velocity and acceleration enter the balance.
     h_max : float
         Largest internal step [s], > 0.
     rho_inf : float
@@ -68,7 +71,8 @@ class GeneralizedAlpha(StateAccess):
         Initial time [s].
     q0, v0 : ndarray, shape (n_dof,), optional
         Initial coordinates (default: reference) and velocities (default 0);
-        projected on the supports.
+        projected on the supports, the prescribed ones (see
+        :mod:`ancf_model.constraints`) set to their values at ``t0``.
     newton_tol : float
         Newton converges when the estimated error of ``q`` is below
         ``newton_tol * L``.
@@ -107,19 +111,28 @@ class GeneralizedAlpha(StateAccess):
         q = model.expand(model.reduce(q - model.q_fixed))
         v = model.T @ model.reduce(finite_array("v0", np.zeros(model.n_dof) if v0 is None else v0,
                                              model.n_dof))
+        drive = constraints.motion(model, float(t0)) if model.prescribed else None
+        if drive is not None:
+            q[model.prescribed_dofs], v[model.prescribed_dofs] = drive[0], drive[1]
         self._factor, self._factor_q, self._factor_h = None, None, 0.0
         self._load_cache = None
         self._loads_now = (float(t0),) + self.loading.nodal_at(float(t0))
-        self.state = State(float(t0), q, v, self._initial_acceleration(q, v))
+        self.state = State(float(t0), q, v, self._initial_acceleration(q, v, drive))
         self.work = 0.0
         self.status, self.message = "running", None
         self.n_steps = self.n_newton = self.n_factorizations = self.n_rejected = 0
 
-    def _initial_acceleration(self, q, v):
+    def _initial_acceleration(self, q, v, drive):
+        """Accelerations that balance the loads at rest of the free coordinates
+        (``drive``: the prescribed ``q, v, a`` or None)."""
         _, f, m = self._loads_now
-        r = self._balance(q, v, np.zeros_like(q), f, m)
-        return self.model.T @ linear.factorize(self.model, self._mass_band).solve(
+        acc = np.zeros_like(q)
+        if drive is not None:
+            acc[self.model.prescribed_dofs] = drive[2]
+        r = self._balance(q, v, acc, f, m)
+        free = self.model.T @ linear.factorize(self.model, self._mass_band).solve(
             -self.model.reduce(r))
+        return free if drive is None else acc + free
 
     def _balance(self, q, v, acc, forces, torques):
         """Full residual ``M acc + Q_int(q, v) - Q_ext(q)``."""
@@ -189,31 +202,56 @@ class GeneralizedAlpha(StateAccess):
         s, mdl = self.state, self.model
         h = t_new - s.t
         am, af, gamma, beta = coefficients(self.rho_inf)
-        try:
-            f_1, m_1 = self._loads_at(t_new)
-        except ValueError as err:  # a load callable returned a bad value
-            self.message = f"loads at t = {t_new:.9g} s are invalid: {err}"
+        inputs = self._inputs_at(t_new)
+        if inputs is None:
             return False
+        f_1, m_1, drive = inputs
         f_m, m_m, applied, ext = self._step_loads(s.t, f_1, m_1, af)
         torques = m_m if m_m.any() else None
         pred = h * s.v + (0.5 * h * h) * s.a       # q_{n+1} - q_n, constant acceleration
         vm0 = s.v + ((1 - af) * h) * s.a if mdl.damping > 0.0 else None
-        u, qm = self._newton(h, s.q + (1 - af) * pred, vm0, ext, torques)
+        qm0, am0 = s.q + (1 - af) * pred, s.a
+        if drive is not None:
+            am0 = constraints.averages(mdl, s, drive, qm0, vm0, am, af)
+        u, qm = self._newton(h, qm0, vm0, am0, ext, torques)
         if u is None:
             return False
         total = pred + u
+        if drive is not None:
+            total[mdl.prescribed_dofs] = drive[0] - s.q[mdl.prescribed_dofs]
         work = float(applied @ total) if applied is not None else 0.0
         if torques is not None:
             work += float(torque_force(mdl, qm, torques) @ total)
         cq, cv = 1.0 / (beta * h * h), gamma / (beta * h)
-        self._accept(t_new, s.q + total, s.v + h * s.a + cv * u, s.a + cq * u, f_1, m_1, work)
+        q1, v1, a1 = s.q + total, s.v + h * s.a + cv * u, s.a + cq * u
+        if drive is not None:  # exactly the prescribed values, not Newmark's
+            for x, value in zip((q1, v1, a1), drive):
+                x[mdl.prescribed_dofs] = value
+        self._accept(t_new, q1, v1, a1, f_1, m_1, work)
         return True
 
-    def _newton(self, h, qm0, vm0, ext, torques):
+    def _inputs_at(self, t):
+        """Nodal loads and prescribed motion (or None) at ``t``; None with
+        ``message`` set when a time function returns a bad value."""
+        try:
+            f, m = self._loads_at(t)
+        except ValueError as err:  # a load callable returned a bad value
+            self.message = f"loads at t = {t:.9g} s are invalid: {err}"
+            return None
+        try:
+            drive = constraints.motion(self.model, t) if self.model.prescribed else None
+        except ValueError as err:  # a prescribed-motion function returned a bad value
+            self.message = f"prescribed motion at t = {t:.9g} s is invalid: {err}"
+            return None
+        return f, m, drive
+
+    def _newton(self, h, qm0, vm0, am0, ext, torques):
         """Modified Newton iterations of one step from the predictor.
 
         ``qm0``, ``vm0`` are the alpha-averaged predicted coordinates and
-        (with damping, else None) velocities.  The iterate is kept as nodal
+        (with damping, else None) velocities; ``am0`` the accelerations of
+        the predictor, ``a_n`` on the free coordinates (the averaged
+        accelerations are ``am0 + (1 - alpha_m) / (beta h^2) u``).  The iterate is kept as nodal
         rows ``[q_m | a_m]`` (see :func:`ancf_model.assembly.fused_force`),
         updated by one broadcast per iteration.  Returns the correction
         ``u`` of ``q_{n+1}`` and the final averaged coordinates, or
@@ -223,7 +261,7 @@ class GeneralizedAlpha(StateAccess):
         am, af, gamma, beta = coefficients(self.rho_inf)
         c_vel = (1 - af) * gamma / (beta * h)
         tol, free = self.newton_tol * mdl.length, mdl.free_slice
-        base = np.concatenate((qm0.reshape(-1, d), s.a.reshape(-1, d)), axis=1)
+        base = np.concatenate((qm0.reshape(-1, d), am0.reshape(-1, d)), axis=1)
         scale = np.array([1 - af, (1 - am) / (beta * h * h)])[:, None]
         u = np.zeros_like(qm0)
         nodal, vm, fresh, prev = base, vm0, False, None

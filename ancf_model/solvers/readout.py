@@ -21,14 +21,25 @@ class StateAccess:
         return self.model.nodal(self.state.v)[0].copy()
 
     def energies(self) -> dict:
-        """Kinetic, strain and gravity potential energy [J]; ``work`` of loads."""
+        """Kinetic, strain and gravity potential energy [J]; ``work`` of loads.
+
+        ``work`` is that of the applied forces and torques; the work of
+        moving (prescribed) supports is not included, so the total
+        ``T + U + V_g - work`` is conserved only while no support moves.
+        """
         s = self.state
         out = energies(self.model, self.loading, s.q, s.v)
         out["work"] = self.work
         return out
 
     def reaction(self) -> np.ndarray:
-        """Support forces on the beam (n_nodes, dim) [N], zero at free nodes."""
+        """Support forces on the beam (n_nodes, dim) [N], zero at free nodes.
+
+        The force each pinned, clamped or prescribed support exerts on its
+        node: ``R = M a + Q_int - Q_ext`` on the node's position
+        coordinates.  At a prescribed (driven) node this is the drive force,
+        the inertia of the node's own share of mass included.
+        """
         s = self.state
         return reactions(self.model, self._balance(s.q, s.v, s.a, *self._loads_at(s.t)))
 
@@ -41,6 +52,8 @@ class StateAccess:
 
         Nothing is changed when the data are refused.  The saved loads become
         the constant loads; time functions ``forces(t)``, ``torques(t)`` of
-        this integrator stay in force (see :mod:`.checkpoint`).
+        this integrator stay in force (see :mod:`.checkpoint`), and so do
+        prescribed motions (:mod:`ancf_model.constraints`): the saved
+        ``q, v, a`` hold their values at the saved time.
         """
         checkpoint.restore(self, data)

@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from .. import assembly
+from .. import assembly, constraints
 from ..loads import Loading, torque_stiffness
 from ..validation import count, finite_array, positive
 from . import linear, stability
@@ -202,7 +202,7 @@ def _singular_message(model, tangent, mass, err):
 
 def solve_static(model, forces=None, torques=None, gravity=None, distributed=None, *,
                  n_increments: int = 1, max_iter: int = 30, tol: float = 1e-10,
-                 max_cuts: int = 30, q_start=None) -> StaticResult:
+                 max_cuts: int = 30, q_start=None, t: float = 0.0) -> StaticResult:
     """Static equilibrium under the given loads.
 
     Parameters
@@ -229,6 +229,11 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
         Increment halvings allowed before giving up.
     q_start : ndarray, optional
         Starting coordinates (default: the reference configuration).
+    t : float
+        Time [s] at which prescribed supports (:mod:`ancf_model.constraints`)
+        are taken: their nodes sit at ``position(t)``.  The start moves them
+        there from ``q_start``; the load stepping does not ramp that
+        displacement, so a large one may need a better ``q_start``.
 
     Returns
     -------
@@ -243,7 +248,9 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     if callable(forces) or callable(torques):
         raise ValueError("forces and torques must be constant for solve_static, got a callable")
     loading = Loading(model, gravity, forces, torques, distributed)
-    q = model.q0.copy() if q_start is None else _start(model, q_start)
+    q_p = constraints.fixed_part(model, constraints.is_time(t))
+    q = model.q0.copy() if q_start is None else _start(model, q_start, q_p)
+    q[model.prescribed_dofs] = q_p[model.prescribed_dofs]
     ext = model.reduce(loading.gravity_force + loading.applied(q, loading.forces, loading.torques))
     fscale = max(np.max(np.abs(ext)), model.EI / model.length**2)
     mass = _Mass(assembly.reduced_csr(model, model.mass_elements).tocsc(),
@@ -279,6 +286,7 @@ def _stable(model, loading, q, lam, mass) -> bool:
     return stability.exceeds(kb, mass.band, -stability.shift(kb, mass.band))
 
 
-def _start(model, q_start):
+def _start(model, q_start, q_p):
+    """``q_p + T T^T (q_start - q_fixed)``: ``q_start`` on the supports at ``t``."""
     q = finite_array("q_start", q_start, model.n_dof)
-    return model.expand(model.reduce(q - model.q_fixed))
+    return q_p + model.lift(model.reduce(q - model.q_fixed))
