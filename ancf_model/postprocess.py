@@ -2,7 +2,7 @@
 import numpy as np
 
 from . import assembly
-from .dofs import position_dofs
+from .dofs import position_dofs, slope_dofs
 
 
 def kinetic_energy(model, v: np.ndarray) -> float:
@@ -61,4 +61,22 @@ def reactions(model, residual: np.ndarray) -> np.ndarray:
     out = np.zeros((model.n_nodes, model.dim))
     for node in supported_nodes(model):
         out[node] = residual[position_dofs(node, model.dim)]
+    return out
+
+
+def reaction_moments(model, q: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """Support moments on the beam [N m] at clamped nodes, zero elsewhere.
+
+    A clamp fixes the slope direction; its generalized reaction ``R = r``
+    on the slope coordinates is normal to the slope ``r'`` (the slope length
+    is free), and it is the generalized force of the torque ``r' x R``
+    (see :mod:`ancf_model.loads`: a torque ``T`` acts on the slope as
+    ``(T x r') / |r'|^2``).  Returns (n_nodes,) about +z in 2D,
+    (n_nodes, 3) in 3D (no torsion component: a cable carries none).
+    """
+    d = model.dim
+    out = np.zeros(model.n_nodes) if d == 2 else np.zeros((model.n_nodes, 3))
+    for node in (n for n, kind in model.supports if kind == "clamped"):
+        s, r = q[slope_dofs(node, d)], residual[slope_dofs(node, d)]
+        out[node] = s[0] * r[1] - s[1] * r[0] if d == 2 else np.cross(s, r)
     return out

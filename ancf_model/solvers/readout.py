@@ -5,7 +5,7 @@ A mixin of :class:`ancf_model.GeneralizedAlpha`; it needs ``model``,
 """
 import numpy as np
 
-from ..postprocess import energies, reactions
+from ..postprocess import energies, reaction_moments, reactions
 from . import checkpoint
 
 
@@ -32,16 +32,22 @@ class StateAccess:
         out["work"] = self.work
         return out
 
-    def reaction(self) -> np.ndarray:
+    def reaction(self, moments: bool = False):
         """Support forces on the beam (n_nodes, dim) [N], zero at free nodes.
 
         The force each pinned, clamped or prescribed support exerts on its
         node: ``R = M a + Q_int - Q_ext`` on the node's position
         coordinates.  At a prescribed (driven) node this is the drive force,
-        the inertia of the node's own share of mass included.
+        the inertia of the node's own share of mass included.  With
+        ``moments=True`` returns ``(forces, moments)``: also the moments
+        [N m] of the clamps on the beam, (n_nodes,) about +z in 2D or
+        (n_nodes, 3) in 3D, zero at other nodes (see
+        :func:`ancf_model.postprocess.reaction_moments`).
         """
         s = self.state
-        return reactions(self.model, self._balance(s.q, s.v, s.a, *self._loads_at(s.t)))
+        r = self._balance(s.q, s.v, s.a, *self._loads_at(s.t))
+        forces = reactions(self.model, r)
+        return (forces, reaction_moments(self.model, s.q, r)) if moments else forces
 
     def get_state(self) -> dict:
         """Complete state as plain data (see :mod:`ancf_model.solvers.checkpoint`)."""
