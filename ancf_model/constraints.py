@@ -134,28 +134,47 @@ def _second_derivative(fn, t, dim) -> np.ndarray:
 def parse_supports(root: str, supports, mesh, dim: int) -> dict:
     """``node -> kind | Prescribed`` with non-negative nodes.
 
-    ``root`` applies to the root node unless ``supports`` names it (negative
-    indices count from the end of the node list).  A :class:`Prescribed`
-    support is checked at ``t = 0`` (ValueError if its functions do not
-    give ``dim`` finite numbers there).
+    Keys are node indices (negative ones count from the end of the node
+    list) or names of the mesh's node sets (``"root"``, ``"tip"``): a kind
+    given for a set applies to each of its nodes, and an entry for a node
+    index overrides it.  ``root`` applies to the root node unless
+    ``supports`` names it.  A :class:`Prescribed` support is checked at
+    ``t = 0`` (ValueError if its functions do not give ``dim`` finite
+    numbers there); on a node set it needs a set of one node.
     """
-    n_nodes = mesh.n_nodes
     if root not in dofs.SUPPORTS:
         raise ValueError(f"root must be one of {dofs.SUPPORTS}, got {root!r}")
+    items = list(({} if supports is None else dict(supports)).items())
     out = {}
-    for node, kind in ({} if supports is None else dict(supports)).items():
+    for key, kind in sorted(items, key=lambda kv: not isinstance(kv[0], str)):  # sets first
         if not isinstance(kind, Prescribed) and kind not in dofs.SUPPORTS:
-            raise ValueError(f"support at node {node} must be one of {dofs.SUPPORTS} "
+            raise ValueError(f"support at node {key!r} must be one of {dofs.SUPPORTS} "
                              f"or an ancf_model.Prescribed, got {kind!r}")
-        if isinstance(node, bool) or not isinstance(node, (int, np.integer)) \
-                or not -n_nodes <= node < n_nodes:
-            raise ValueError(f"support node index must be an integer in [{-n_nodes}, "
-                             f"{n_nodes - 1}], got {node!r}")
+        nodes = _support_nodes(key, mesh)
         if isinstance(kind, Prescribed):
+            if len(nodes) != 1:
+                raise ValueError(f"a Prescribed support needs one node, node set {key!r} "
+                                 f"has {len(nodes)}")
             kind.evaluate(0.0, dim)
-        out[int(node) % n_nodes] = kind
+        out.update({node: kind for node in nodes})
     out.setdefault(int(mesh.node_sets["root"][0]), root)
     return out
+
+
+def _support_nodes(key, mesh) -> list:
+    """Non-negative node indices that a ``supports`` key names (ValueError if none)."""
+    n_nodes = mesh.n_nodes
+    if isinstance(key, str):
+        if key not in mesh.node_sets:
+            raise ValueError(f"support node set must be one of {sorted(mesh.node_sets)}, "
+                             f"got {key!r}")
+        return [int(n) for n in mesh.node_sets[key]]
+    if isinstance(key, bool) or not isinstance(key, (int, np.integer)) \
+            or not -n_nodes <= key < n_nodes:
+        raise ValueError(f"support node index must be an integer in [{-n_nodes}, "
+                         f"{n_nodes - 1}] or a node set name {sorted(mesh.node_sets)}, "
+                         f"got {key!r}")
+    return [int(key) % n_nodes]
 
 
 def kinds(supports: dict) -> dict:

@@ -327,7 +327,8 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     supports : dict, optional
         Further supports ``node -> kind``: 0-based node indices, negative
         ones counting from the end of the node list as in Python (so -1 is
-        the tip of a chain-numbered beam).  A kind is ``"free"``,
+        the tip of a chain-numbered beam), or node-set names (``"root"``,
+        ``"tip"``; an index entry overrides a set's).  A kind is ``"free"``,
         ``"pinned"``, ``"clamped"`` or a prescribed motion
         ``Prescribed(position=f, velocity=df, acceleration=ddf)`` (see
         :mod:`ancf_model.constraints`).  An entry for the root node

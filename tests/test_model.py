@@ -62,3 +62,24 @@ def test_supports_validation_names_node_and_kind():
         am.straight_beam("beam2d", length=1.0, n_elements=2, supports={-1: "welded"}, **STEEL)
     with pytest.raises(ValueError, match=r"support node index must be an integer in \[-3, 2\]"):
         am.straight_beam("beam2d", length=1.0, n_elements=2, supports={5: "pinned"}, **STEEL)
+
+
+def test_supports_by_node_set_name():
+    """``supports={"tip": kind}`` names the mesh's node set; a node index overrides it."""
+    kw = dict(length=1.0, n_elements=4, **STEEL)
+    by_index = am.straight_beam("beam2d", supports={-1: "pinned"}, **kw)
+    by_name = am.straight_beam("beam2d", supports={"tip": "pinned"}, **kw)
+    assert by_name.supports == by_index.supports == ((0, "clamped"), (4, "pinned"))
+    both = am.straight_beam("beam2d", supports={"tip": "pinned", 4: "clamped", "root": "free"},
+                            **kw)
+    assert both.supports == ((0, "free"), (4, "clamped"))
+    # a renumbered beam: the set finds the tip wherever it is numbered
+    pos = np.stack((np.linspace(0.0, 1.0, 5), np.zeros(5)), axis=1)[[2, 0, 4, 1, 3]]
+    conn = np.array([[1, 3], [3, 0], [0, 4], [4, 2]])  # the chain 1-3-0-4-2
+    shuffled = am.beam_from_nodes("beam2d", pos, np.tile((1.0, 0.0), (5, 1)), connectivity=conn,
+                                  supports={"tip": "pinned"}, **STEEL)
+    assert dict(shuffled.supports) == {1: "clamped", 2: "pinned"}
+    drive = am.Prescribed(position=lambda t: (1.0, 0.0))
+    assert dict(am.straight_beam("beam2d", supports={"tip": drive}, **kw).supports)[4] is drive
+    with pytest.raises(ValueError, match=r"node set must be one of \['root', 'tip'\], got 'end'"):
+        am.straight_beam("beam2d", supports={"end": "pinned"}, **kw)
