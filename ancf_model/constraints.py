@@ -15,7 +15,8 @@ use the prescribed velocity and acceleration as well:
   free coordinates are unknowns);
 * :func:`ancf_model.solve_static` uses ``r(t)`` at its ``t`` (default 0);
 * the support reaction (``GeneralizedAlpha.reaction()``) is the force the
-  drive exerts on the beam, inertia of the driven node included.
+  drive exerts on the beam, inertia of the driven node included; its work
+  is part of the integrator's ``work`` (the energy balance).
 
 Omitted derivatives.  ``velocity`` and ``acceleration`` default to a
 derivative of the next lower function that *is* given, by central

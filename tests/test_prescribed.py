@@ -255,3 +255,25 @@ def test_prescribed_validation():
             **kw)
     model = am.straight_beam("beam2d", supports={-1: drive}, **kw)
     assert "supports={0: 'free', 2: Prescribed(position)}" in repr(model)
+
+
+def test_energy_balance_counts_the_drives_work():
+    """T + U + V_g - W is conserved with a moving support: ``work`` adds R_m . dq_p of
+    the drive (R_m its force at the averaged state) to the loads' work."""
+    e = np.array([1.0, 0.0])
+    drive = am.Prescribed(position=lambda t: 0.1 * np.sin(4.0 * t) * e,
+                          velocity=lambda t: 0.4 * np.cos(4.0 * t) * e,
+                          acceleration=lambda t: -1.6 * np.sin(4.0 * t) * e)
+    model = am.straight_beam("beam2d", n_elements=8, root="free", supports={0: drive},
+                             **FLEXIBLE)
+    drift = []
+    for h in (1e-3, 5e-4):
+        sim = am.simulate(model, t_end=1.0, dt=h, gravity=(0.0, -G))
+        assert sim.success, sim.message
+        scale = np.max(sim.energies["kinetic"])
+        drift.append(np.max(np.abs(sim.energy - sim.energy[0])) / scale)
+        # the drive's work is 17% of the largest kinetic energy: leaving it out fails
+        assert np.max(np.abs(sim.energies["work"])) > 0.1 * scale
+    # O(h^2), as the pinned pendulum's (1.1e-4, 2.7e-5 at these steps): measured 2.3e-4,
+    # 5.6e-5; regression bound 3x, and the order
+    assert drift[1] < 1.7e-4 and drift[0] / drift[1] > 3.0, drift

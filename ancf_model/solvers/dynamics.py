@@ -194,7 +194,7 @@ class GeneralizedAlpha(StateAccess):
         directly.  It stops when the estimated error ``rate / (1 - rate) *
         |dz|`` is below tolerance, the contraction rate being measured in this
         step (so at least two iterations), or when a correction is below
-        tolerance by itself.  Accepting one iteration on a remembered rate
+        tolerance by itself.  ``work`` adds the loads' and drives' work.  Accepting one iteration on a remembered rate
         was tried and rejected: the Newton error in ``q`` enters the
         acceleration multiplied by ``1 / (beta h^2)`` and, undamped at
         ``rho_inf = 1``, accumulates over the steps.
@@ -213,13 +213,17 @@ class GeneralizedAlpha(StateAccess):
         qm0, am0 = s.q + (1 - af) * pred, s.a
         if drive is not None:
             am0 = constraints.averages(mdl, s, drive, qm0, vm0, am, af)
-        u, qm = self._newton(h, qm0, vm0, am0, ext, torques)
+        u, nodal = self._newton(h, qm0, vm0, am0, ext, torques)
         if u is None:
             return False
-        total = pred + u
-        if drive is not None:
-            total[mdl.prescribed_dofs] = drive[0] - s.q[mdl.prescribed_dofs]
-        work = float(applied @ total) if applied is not None else 0.0
+        total, qm = pred + u, nodal[:, :mdl.dim].ravel()
+        work = 0.0
+        if drive is not None:  # the drive's work R_m . dq_p, R_m at the averaged state
+            p = mdl.prescribed_dofs
+            total[p] = drive[0] - s.q[p]
+            vm = None if vm0 is None else vm0 + ((1 - af) * gamma / (beta * h)) * u
+            work = float(self._dynamic_residual(nodal, vm, ext, torques)[p] @ total[p])
+        work += float(applied @ total) if applied is not None else 0.0
         if torques is not None:
             work += float(torque_force(mdl, qm, torques) @ total)
         cq, cv = 1.0 / (beta * h * h), gamma / (beta * h)
@@ -254,7 +258,7 @@ class GeneralizedAlpha(StateAccess):
         accelerations are ``am0 + (1 - alpha_m) / (beta h^2) u``).  The iterate is kept as nodal
         rows ``[q_m | a_m]`` (see :func:`ancf_model.assembly.fused_force`),
         updated by one broadcast per iteration.  Returns the correction
-        ``u`` of ``q_{n+1}`` and the final averaged coordinates, or
+        ``u`` of ``q_{n+1}`` and the final nodal rows ``[q_m | a_m]``, or
         ``(None, None)`` with ``message`` set.
         """
         s, mdl, d = self.state, self.model, self.model.dim
@@ -292,7 +296,7 @@ class GeneralizedAlpha(StateAccess):
             if err <= tol or (rate is not None and rate < 1.0 and rate / (1.0 - rate) * err <= tol):
                 if rate is not None and rate > REFACTOR_RATE and not fresh:
                     self._factor = None  # slow contraction: refactor next step
-                return u, nodal[:, :d].ravel()
+                return u, nodal
             if rate is not None and rate > 0.5:
                 if fresh and rate > 1.0:
                     break

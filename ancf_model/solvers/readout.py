@@ -23,9 +23,10 @@ class StateAccess:
     def energies(self) -> dict:
         """Kinetic, strain and gravity potential energy [J]; ``work`` of loads.
 
-        ``work`` is that of the applied forces and torques; the work of
-        moving (prescribed) supports is not included, so the total
-        ``T + U + V_g - work`` is conserved only while no support moves.
+        ``work`` is that of the applied forces and torques and of the
+        prescribed supports (``R_m . dq_p`` per step, ``R_m`` the drive's
+        force at the averaged state), so ``T + U + V_g - work`` is
+        conserved (to the integrator's order) also while supports move.
         """
         s = self.state
         out = energies(self.model, self.loading, s.q, s.v)

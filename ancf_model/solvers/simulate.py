@@ -23,7 +23,7 @@ class SimulationResult:
         Nodal positions [m].
     energy : ndarray, shape (n_t,)
         Conserved total: kinetic + strain + gravity potential - work of
-        the other external loads [J].
+        the other external loads and of moving (prescribed) supports [J].
     energies : dict of ndarray (n_t,)
         ``"kinetic"``, ``"strain"``, ``"potential"``, ``"work"`` [J].
     q, v : ndarray, shape (n_t, n_dof)
