@@ -232,9 +232,17 @@ def test_instances_in_threads_equal_instances_alone(fmu2d):
     """Hosts may instantiate and step instances from several threads: the binary takes
     the GIL per call and imports under one process-wide lock (without it, instances
     instantiated concurrently saw a half-imported slave module and failed), and each
-    instance's arithmetic is its own (bit-identical to running alone)."""
+    instance's arithmetic is its own (the same as running alone)."""
+    import numpy as np
+
     result = run_isolated(THREADS, fmu=str(fmu2d))
-    assert result["parallel"] == result["alone"]
+    failed = {k: v for k, v in result["parallel"].items() if isinstance(v, str)}
+    assert not failed and sorted(result["parallel"]) == sorted(result["alone"])
+    for name, values in result["alone"].items():
+        # same code and steps; 1e-12 rather than bit equality because a BLAS may split
+        # a product differently while other threads compete for the cores (one run in
+        # many under load differed, not reproduced since)
+        np.testing.assert_allclose(result["parallel"][name], values, rtol=1e-12, atol=0.0)
     assert len({tuple(v) for v in result["alone"].values()}) == 4  # the forces differ
 
 
