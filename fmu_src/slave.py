@@ -70,10 +70,8 @@ class AncfBeamSlave(Fmi2Slave):
         self._inputs = []
         self._input_names = []
         self._start_time = 0.0
-        self._initialized = False
         self._runtime = None
         self._preview = None
-        self._modules = None
         self._bundled = {}
         self._pystate = None  # outcome of the pythonfmu work-around, for debugging
         self._refused, self._repeated_refusal = None, False  # see terminated()
@@ -134,16 +132,19 @@ class AncfBeamSlave(Fmi2Slave):
 
     def _libraries(self):
         """(runtime.beam, runtime.codec, ancf_model) of this FMU's bundle, imported once."""
-        if self._modules is None:
-            name = self._bundle().__name__
-            beam = importlib.import_module(f"{name}.beam")
-            codec = importlib.import_module(f"{name}.codec")
-            self._modules = (beam, codec, beam.import_library(name))
-            library_log = logging.getLogger(self._modules[2].__name__)
+        if "ancf_model" not in self._bundled:
+            am = self._module("beam").import_library(self._bundle().__name__)
+            library_log = logging.getLogger(am.__name__)
             if not any(isinstance(h, _FmiLogHandler) for h in library_log.handlers):
                 library_log.addHandler(_FmiLogHandler())
             library_log.propagate = False  # never the host's stderr
-        return self._modules
+            self._bundled["ancf_model"] = am
+        return self._module("beam"), self._module("codec"), self._bundled["ancf_model"]
+
+    @property
+    def _initialized(self):
+        """Whether fmi2ExitInitializationMode has run (derived from the mode)."""
+        return self._mode in ("initialized", "terminated")
 
     def _bundle(self):
         """The bundle package, imported from this instance's resources directory.
@@ -317,14 +318,10 @@ class AncfBeamSlave(Fmi2Slave):
             raise ValueError("; ".join(problems))
         with warnings.catch_warnings(record=True) as caught:  # not on the host's stderr
             warnings.simplefilter("always")
-            try:
-                runtime = self._new_runtime(self._params, self._inputs, self._start_time)
-            except (ArithmeticError, type(self)._linalg_error()) as exc:
-                raise ValueError(f"the parameters give a model that cannot be computed "
-                                 f"({exc}): are their magnitudes physical?") from None
+            runtime = self._new_runtime(self._params, self._inputs, self._start_time)
         for warning in caught:
             self.log(f"{warning.category.__name__}: {warning.message}", Fmi2Status.warning)
-        self._runtime, self._initialized, self._mode = runtime, True, "initialized"
+        self._runtime, self._mode = runtime, "initialized"
         self._preview = None
         self.log(f"initialized: {self._config['element']}, {self._config['n_elements']} "
                  f"elements, t = {self._start_time!r} s, internal step <= "
@@ -358,12 +355,6 @@ class AncfBeamSlave(Fmi2Slave):
         self.log(f"doStep refused: {message}", Fmi2Status.discard)
         return False
 
-    @staticmethod
-    def _linalg_error():
-        import numpy
-
-        return numpy.linalg.LinAlgError
-
     def _step(self, current_time, step_size):
         if self._mode == "terminated":
             raise ValueError("the FMU was terminated (fmi2Terminate); call fmi2Reset to "
@@ -373,7 +364,7 @@ class AncfBeamSlave(Fmi2Slave):
                                 "fmi2ExitInitializationMode first)")
         t_now, t_end = self._runtime.time, current_time + step_size
         problem = self._module("access").step_problem(
-            t_now, current_time, step_size, dict(zip(self._input_names, self._inputs)),
+            t_now, current_time, step_size, self._input_names, self._inputs,
             self.TIME_RTOL)
         if problem is not None:
             return self._refuse(problem)

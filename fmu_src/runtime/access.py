@@ -46,7 +46,7 @@ def variables(table: dict, vrs, kind: str, setting: bool, model: str) -> list:
     return found
 
 
-def step_problem(t_now: float, current_time: float, step_size: float, inputs: dict,
+def step_problem(t_now: float, current_time: float, step_size: float, names, values,
                  rtol: float):
     """Why fmi2DoStep(current_time, step_size) cannot run from ``t_now``, or None.
 
@@ -56,8 +56,8 @@ def step_problem(t_now: float, current_time: float, step_size: float, inputs: di
         The FMU's time [s].
     current_time, step_size : float
         The master's currentCommunicationPoint and communicationStepSize [s].
-    inputs : dict
-        Input name -> value [N]; every value must be finite.
+    names, values : sequence of str, sequence of float
+        The inputs' names and values [N]; every value must be finite.
     rtol : float
         Accepted mismatch of ``current_time``, relative to ``max(|t_now|, step_size)``.
     """
@@ -68,7 +68,7 @@ def step_problem(t_now: float, current_time: float, step_size: float, inputs: di
                 f"time {t_now!r} s (use fmi2SetFMUstate to go back)")
     if not current_time + step_size > t_now:
         return f"the step ends at {current_time + step_size!r} s, not after {t_now!r} s"
-    for name, value in inputs.items():
+    for name, value in zip(names, values):
         if not math.isfinite(value):
             return (f"input {name} = {value!r} N is not finite; the state is unchanged, "
                     "set a finite value and step again")

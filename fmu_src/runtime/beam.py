@@ -154,6 +154,17 @@ class BeamRuntime:
         self._am = am
         p = self.parameters
         self.max_steps = int(p["max_internal_steps"])
+        self._applied = _forces(inputs, self.n_nodes, self.dim, "the initial nodal forces")
+        try:
+            self.integrator = self._integrator(element, n_elements, float(start_time))
+        except (ArithmeticError, np.linalg.LinAlgError) as exc:  # valid, absurd values
+            raise ValueError(f"the parameters give a model that cannot be computed "
+                             f"({exc}): are their magnitudes physical?") from None
+        self._y = self._empty()
+
+    def _integrator(self, element: str, n_elements: int, start_time: float):
+        """The model of the parameters and its time stepper at the initial state."""
+        am, p = self._am, self.parameters
         if self.dim == 2:
             direction = (math.cos(p["angle"]), math.sin(p["angle"]))
         else:
@@ -164,13 +175,11 @@ class BeamRuntime:
             second_moment=p["second_moment"], root=layout.SUPPORTS[int(p["support"])],
             origin=_vector(p, "root", self.dim), direction=direction,
             damping=p["damping"])
-        self._applied = _forces(inputs, self.n_nodes, self.dim, "the initial nodal forces")
         forces = self._applied.reshape(self.n_nodes, self.dim) if self._applied.any() \
             else None
-        self.integrator = am.GeneralizedAlpha(
+        return am.GeneralizedAlpha(
             model, h_max=p["max_internal_step"], rho_inf=p["rho_inf"],
-            gravity=_vector(p, "gravity", self.dim), forces=forces, t0=float(start_time))
-        self._y = self._empty()
+            gravity=_vector(p, "gravity", self.dim), forces=forces, t0=start_time)
 
     def _empty(self) -> list:
         return [None] * layout.output_size(self.dim, self.n_nodes)

@@ -160,18 +160,23 @@ class Instance:
             msg = queue.pop(0)
             self._emit(int(msg.status), str(msg.category), str(msg.msg))
 
-    def _call(self, where: str, function, *args) -> int:
-        """Run ``function``: OK, DISCARD if it returns False, ERROR if it raises."""
+    def _result(self, where: str, function, *args) -> tuple:
+        """``(status, value)`` of ``function(*args)``: OK, DISCARD if it returns False,
+        ERROR (value None) if it raises; the slave's messages are forwarded."""
         queued = len(self.slave.log_queue) if self.slave is not None else 0
         try:
-            status = DISCARD if function(*args) is False else OK
+            value = function(*args)
+            status = DISCARD if value is False else OK
         except Exception as exc:  # noqa: BLE001 - every failure is a status
-            status = ERROR
+            status, value = ERROR, None
             if self.slave is None or len(self.slave.log_queue) <= queued:
-                text = "".join(traceback.format_exception_only(type(exc), exc)).strip()
-                self._emit(ERROR, "logStatusError", f"{where} failed: {text}")
+                self._emit(ERROR, "logStatusError", f"{where} failed: {_text(exc)}")
         self._flush()
-        return status
+        return status, value
+
+    def _call(self, where: str, function, *args) -> int:
+        """The status of :meth:`_result`."""
+        return self._result(where, function, *args)[0]
 
     def _refuse(self, where: str, message: str, status: int = ERROR) -> int:
         category = "logStatusError" if status == ERROR else "logStatusDiscard"
@@ -256,9 +261,7 @@ class Instance:
         refused, vrs = self._value_references(where, vr_address, count, address)
         if refused is not None:
             return refused
-        values = []
-        status = self._call(where, lambda: values.extend(
-            getattr(self.slave, f"get_{kind.lower()}")(vrs)))
+        status, values = self._result(where, getattr(self.slave, f"get_{kind.lower()}"), vrs)
         if status != OK:
             return status
         out = (_C_TYPES[kind] * count).from_address(address) if count else []
@@ -307,13 +310,11 @@ class Instance:
         if not address:
             return self._refuse("fmi2GetFMUstate", "FMUstate is NULL")
         slot = ctypes.c_void_p.from_address(address)
-        snapshot = []
-        status = self._call("fmi2GetFMUstate",
-                            lambda: snapshot.append(self.slave._get_fmu_state()))
+        status, snapshot = self._result("fmi2GetFMUstate", self.slave._get_fmu_state)
         if status != OK:
             return status
         handle = slot.value if slot.value in self._states else self._new_handle()
-        self._states[handle] = snapshot[0]
+        self._states[handle] = snapshot
         self._serialized.pop(handle, None)
         slot.value = handle
         return OK
@@ -354,11 +355,10 @@ class Instance:
             state = self._state(where, handle)
             if state is None:
                 return None
-            data = []
-            if self._call(where, lambda: data.append(
-                    bytes(self.slave._fmu_state_to_bytes(state)))) != OK:
+            status, data = self._result(where, self.slave._fmu_state_to_bytes, state)
+            if status != OK:
                 return None
-            self._serialized[handle] = data[0]
+            self._serialized[handle] = bytes(data)
         return self._serialized[handle]
 
     @_entry("fmi2SerializedFMUstateSize")
@@ -392,12 +392,11 @@ class Instance:
         where = "fmi2DeSerializeFMUstate"
         if not state_address or (size and not address):
             return self._refuse(where, "serializedState or FMUstate is NULL")
-        state = []
-        status = self._call(where, lambda: state.append(self.slave.decode_state(
-            size, lambda: ctypes.string_at(address, size) if size else b"")))
+        status, state = self._result(where, self.slave.decode_state, size,
+                                     lambda: ctypes.string_at(address, size) if size else b"")
         if status != OK:
             return status
         handle = self._new_handle()
-        self._states[handle] = state[0]
+        self._states[handle] = state
         ctypes.c_void_p.from_address(state_address).value = handle
         return OK

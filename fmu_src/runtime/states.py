@@ -124,9 +124,8 @@ def restore(slave, state) -> None:
     slave._params = params
     slave._inputs = [float(x) for x in values["inputs"]]
     slave._start_time = float(values["start_time"])
-    slave._initialized = values["initialized"]
     slave._runtime, slave._preview = runtime, None
-    if slave._initialized:
+    if values["initialized"]:
         slave._mode = "initialized"
     elif slave._mode != "initialization":
         slave._mode = "instantiated"
