@@ -42,7 +42,8 @@ from pythonfmu.builder import FmuBuilder
 
 from fmu_src import (documentation, model_description, native_binary, provenance,
                      pythonfmu_binary)
-from fmu_src.variables import ELEMENTS, variables as variable_table
+from fmu_src.runtime.beam import sizes
+from fmu_src.variables import ELEMENTS, default_model, model_config, variables as variable_table
 
 HERE = Path(__file__).resolve().parent
 LIBRARY = HERE / "ancf_model"
@@ -94,15 +95,17 @@ def _copy_package(source: Path, target: Path, package: str) -> None:
 
 def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
     """Write the slave script, project files and documentation into ``stage``."""
-    dim, identifier = ELEMENTS[element]
+    identifier = ELEMENTS[element][1]
     digest = _digest(element, n_elements, binary)
     module, package = f"ancf_beam_{digest}", f"_ancf_fmu_{digest}"
-    table = variable_table(element, n_elements)
+    builder = model_config(element, n_elements)
+    model = default_model(builder)  # the variable table comes from its node sets
+    dim, table = int(model.dim), variable_table(builder, model)
     description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, nodal forces in, "
                    "positions out (generalized-alpha time stepping)")
     config = {"format": "ancf-fmu-config", "version": 1, "model_identifier": identifier,
               "element": element, "dim": dim, "n_elements": n_elements,
-              "package": package, "slave_module": module, "description": description,
+              "model": builder, "sizes": sizes(model), "package": package, "slave_module": module, "description": description,
               "slave_class": "AncfBeamSlave", "binary": binary,
               "pystate_fix": pythonfmu_binary.pystate_fix(LINUX_BINARY)
               if binary == "pythonfmu" else None,
@@ -122,7 +125,8 @@ def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
         (stage / "doc" / provenance.LICENSE_FOLDER / lic.file).write_text(
             lic.text, encoding="utf-8")
     (stage / "doc" / "index.html").write_text(
-        documentation.render(identifier, element, n_elements, table, licenses, binary),
+        documentation.render(identifier, element, n_elements, table, licenses, binary,
+                             nodes=(model.root_node + 1, model.tip_node + 1)),
         encoding="utf-8")
     return {"script": script, "module": module, "package": package, "table": table,
             "identifier": identifier,

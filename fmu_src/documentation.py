@@ -111,7 +111,8 @@ the instance. Log messages reach the host only with debug logging on
 
 
 def render(model_identifier: str, element: str, n_elements: int,
-           variables: list, licenses=(), binary: str = "native") -> str:
+           variables: list, licenses=(), binary: str = "native",
+           nodes: tuple = None) -> str:
     """The documentation page.
 
     Parameters
@@ -129,13 +130,17 @@ def render(model_identifier: str, element: str, n_elements: int,
         them in a "Licences" section.
     binary : {"native", "pythonfmu"}
         The linux64 binary the FMU ships (its statuses and messages differ).
+    nodes : tuple of int, optional
+        1-based indices of the root and the tip node (the model's node sets ``"root"``
+        and ``"tip"``); default ``(1, n_elements + 1)``, a chain-numbered beam.
     """
+    root, tip = (1, n_elements + 1) if nodes is None else nodes
     kind = "planar (2D)" if element == "beam2d" else "spatial (3D cable)"
     body = _BODY.format(n=n_elements, kind=kind, statuses=_STATUSES[binary])
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>"
             f"{model_identifier}</title><style>{_STYLE}</style></head><body>\n"
             f"<h1>{model_identifier}: flexible ANCF beam, {n_elements} elements</h1>\n"
             f"<p>FMI 2.0 co-simulation FMU built by <code>build_fmu.py</code> "
-            f"({_BINARIES[binary]}). Node indices are 1-based: <code>node[1]</code> is "
-            f"the root, <code>node[{n_elements + 1}]</code> the tip. SI units.</p>"
+            f"({_BINARIES[binary]}). Node indices are 1-based: <code>node[{root}]</code> is "
+            f"the root, <code>node[{tip}]</code> the tip. SI units.</p>"
             f"{body}{_rows(variables)}\n{_licenses(licenses)}</body></html>\n")

@@ -46,7 +46,11 @@ class _FmiLogHandler(logging.Handler):
 
 
 class AncfBeamSlave(Fmi2Slave):
-    """ANCF beam as an FMI 2.0 co-simulation slave (see the FMU's documentation)."""
+    """ANCF body as an FMI 2.0 co-simulation slave (see the FMU's documentation).
+
+    Generic: the model is whatever the configuration's ``"model"`` builder makes, its
+    variables are the configuration's ``"variables"``.
+    """
 
     #: configuration file in the resources directory
     CONFIG_FILE = "ancf_fmu.json"
@@ -173,8 +177,7 @@ class AncfBeamSlave(Fmi2Slave):
 
     def _new_runtime(self, parameters, inputs, start_time):
         beam, _, am = self._libraries()
-        return beam.BeamRuntime(am, self._config["element"], self._config["n_elements"],
-                                parameters, inputs, start_time)
+        return beam.BeamRuntime(am, self._config["model"], parameters, inputs, start_time)
 
     def _identity(self):
         return {k: self._config[k] for k in ("model_identifier", "element", "n_elements")}
@@ -396,8 +399,7 @@ class AncfBeamSlave(Fmi2Slave):
     def state_limit(self):
         """Largest serialized state this FMU can produce [bytes] (refused above it)."""
         beam, _, _ = self._libraries()
-        return beam.max_state_bytes(self._config["element"], self._config["n_elements"],
-                                    self._params)
+        return beam.max_state_bytes(self._config["sizes"], self._params)
 
     @staticmethod
     def _fmu_state_to_bytes(state):

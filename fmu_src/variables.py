@@ -7,14 +7,18 @@ documentation prints the table, and the runtime checks parameters against ``min`
 The list travels into the FMU as plain JSON (``Variable.to_json``).
 
 Names follow the FMI structured convention with 1-based node indices, as in Modelica:
-``node[1]`` is the root, ``node[n+1]`` the tip.
+``node[k]`` is the model's node ``k - 1``.  The table is derived from a model instance
+built at build time (:func:`variables`): its node count, dimension and node sets
+(``"root"``, ``"tip"``) name the inputs and outputs; only the parameters depend on the
+builder that the build configuration names (:data:`PARAMETERS`,
+:mod:`fmu_src.runtime.models`).
 """
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 from typing import Optional
 
-from fmu_src.runtime import layout
+from fmu_src.runtime import layout, models
 
 #: element name -> (spatial dimension, model identifier)
 ELEMENTS = {"beam2d": (2, "AncfBeam2D"), "beam3d": (3, "AncfBeam3D")}
@@ -91,7 +95,9 @@ def _parameter(name, unit, start, description, vmin=None, vmax=None, kind="Real"
                     else None, start, vmin, vmax, {"kind": "parameter"})
 
 
-def _parameters(dim: int) -> list[Variable]:
+def _straight_beam_parameters(config: dict) -> list[Variable]:
+    """Parameters of ``straight_beam`` (:mod:`fmu_src.runtime.models`) and the stepper."""
+    dim = ELEMENTS[config["element"]][0]
     axes = layout.AXES[:dim]
     gravity = {"x": 0.0, "y": -9.81, "z": 0.0}
     items = [
@@ -135,10 +141,23 @@ def _parameters(dim: int) -> list[Variable]:
     return items
 
 
-def _inputs(dim: int, n_nodes: int) -> list[Variable]:
+#: builder name (:data:`fmu_src.runtime.models.BUILDERS`) -> its FMI parameters
+PARAMETERS = {"straight_beam": _straight_beam_parameters}
+
+
+def _node_role(model, node: int) -> str:
+    """``"root"`` or ``"tip"`` if the model's node set of that name holds ``node``, else
+    ``"node"``."""
+    sets = model.mesh.node_sets
+    return next((name for name in ("root", "tip")
+                 if name in sets and node in [int(n) for n in sets[name]]), "node")
+
+
+def _inputs(model) -> list[Variable]:
     items = []
-    for i in range(n_nodes):
-        where = "root" if i == 0 else "tip" if i == n_nodes - 1 else "node"
+    dim = model.dim
+    for i in range(model.n_nodes):
+        where = _node_role(model, i)
         for c, a in enumerate(layout.AXES[:dim]):
             items.append(Variable(
                 f"node[{i + 1}].F_{a}", "Real", "input", "continuous",
@@ -153,9 +172,9 @@ def _output(name, unit, index, description):
                     binding={"kind": "output", "index": index})
 
 
-def _outputs(dim: int, n_nodes: int) -> list[Variable]:
+def _outputs(model) -> list[Variable]:
+    dim, n_nodes, tip = model.dim, model.n_nodes, model.tip_node
     axes = layout.AXES[:dim]
-    tip = n_nodes - 1
     items = [_output(f"tip.{a}", "m", layout.position(dim, tip, c),
                      f"Tip position, {a} component") for c, a in enumerate(axes)]
     items += [_output(f"tip.v_{a}", "m/s", layout.tip_velocity(dim, n_nodes) + c,
@@ -173,8 +192,8 @@ def _outputs(dim: int, n_nodes: int) -> list[Variable]:
     return items
 
 
-def variables(element: str, n_elements: int) -> list[Variable]:
-    """All variables of the FMU in value-reference order.
+def model_config(element: str, n_elements: int) -> dict:
+    """Build configuration of a straight beam: ``{"builder": "straight_beam", ...}``.
 
     Parameters
     ----------
@@ -182,16 +201,49 @@ def variables(element: str, n_elements: int) -> list[Variable]:
         ``"beam2d"`` or ``"beam3d"``.
     n_elements : int
         Number of beam elements (>= 1).
+    """
+    return {"builder": "straight_beam", "element": element, "n_elements": n_elements}
+
+
+def parameters(config: dict) -> list[Variable]:
+    """The FMI parameters of the builder that ``config`` names, in value-reference order."""
+    return PARAMETERS[models.check_config(config)["builder"]](config)
+
+
+def default_model(config: dict, am=None):
+    """The model of ``config`` at the parameters' start values (build time).
+
+    Parameters
+    ----------
+    config : dict
+        Build configuration (:func:`model_config`).
+    am : module, optional
+        The ``ancf_model`` package; default the repository's.
+    """
+    if am is None:
+        import ancf_model as am
+    start = {v.name: v.start for v in parameters(config)}
+    return models.build(am, config, start)
+
+
+def variables(config: dict, model=None) -> list[Variable]:
+    """All variables of the FMU in value-reference order.
+
+    Parameters
+    ----------
+    config : dict
+        Build configuration: ``{"builder": name, **arguments}`` (:func:`model_config`).
+    model : ancf_model.Model, optional
+        The model of ``config``; default :func:`default_model`.  Its node count,
+        dimension and node sets ``"root"``/``"tip"`` define the inputs and outputs.
 
     Returns
     -------
     list of Variable
         Parameters, the constant ``n_elements``, inputs, outputs.
     """
-    dim = ELEMENTS[element][0]
-    n_nodes = n_elements + 1
+    model = default_model(config) if model is None else model
     constant = Variable("n_elements", "Integer", "local", "constant",
                         "Number of beam elements (structural, fixed when the FMU is built)",
-                        start=n_elements, binding={"kind": "constant"})
-    return (_parameters(dim) + [constant] + _inputs(dim, n_nodes)
-            + _outputs(dim, n_nodes))
+                        start=int(model.n_elements), binding={"kind": "constant"})
+    return parameters(config) + [constant] + _inputs(model) + _outputs(model)

@@ -11,7 +11,7 @@ import pytest
 
 from fmu_src.runtime import codec
 from fmu_src.runtime.beam import check_parameters
-from fmu_src.variables import variables
+from fmu_src.variables import model_config, variables
 
 MODEL = {"model_identifier": "AncfBeam2D", "element": "beam2d", "n_elements": 2}
 
@@ -106,7 +106,7 @@ def test_unsupported_values_are_not_serialized():
 
 
 def _specs(element="beam2d"):
-    return [v.to_json() for v in variables(element, 2) if v.causality == "parameter"]
+    return [v.to_json() for v in variables(model_config(element, 2)) if v.causality == "parameter"]
 
 
 def _defaults(specs):

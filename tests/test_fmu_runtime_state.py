@@ -14,14 +14,19 @@ import pytest
 
 import ancf_model as am
 from fmu_src.runtime import beam, codec
-from fmu_src.variables import variables
+from fmu_src.variables import default_model, model_config, variables
 
 ELEMENT, N_ELEMENTS = "beam2d", 2
 N_INPUTS = (N_ELEMENTS + 1) * 2
 
 
 def _specs(element=ELEMENT, n_elements=N_ELEMENTS):
-    return [v.to_json() for v in variables(element, n_elements) if v.causality == "parameter"]
+    return [v.to_json() for v in variables(model_config(element, n_elements))
+            if v.causality == "parameter"]
+
+
+def _sizes(element, n_elements):
+    return beam.sizes(default_model(model_config(element, n_elements)))
 
 
 def _defaults(specs=None):
@@ -31,7 +36,7 @@ def _defaults(specs=None):
 def _runtime(**parameters):
     params = dict(_defaults(), **parameters)
     assert beam.check_parameters(_specs(), params) == []
-    return beam.BeamRuntime(am, ELEMENT, N_ELEMENTS, params, [0.0] * N_INPUTS)
+    return beam.BeamRuntime(am, model_config(ELEMENT, N_ELEMENTS), params, [0.0] * N_INPUTS)
 
 
 @pytest.fixture()
@@ -53,7 +58,7 @@ def _no_json(monkeypatch):
 
 @pytest.mark.parametrize("size", [16_800_000, 64 * 2**20])
 def test_oversized_blobs_are_refused_before_decoding(monkeypatch, size):
-    limit = beam.max_state_bytes(ELEMENT, 8, _defaults(_specs(ELEMENT, 8)))
+    limit = beam.max_state_bytes(_sizes(ELEMENT, 8), _defaults(_specs(ELEMENT, 8)))
     data = b"[" * (size // 2) + b"]" * (size // 2)
     _no_json(monkeypatch)
     with pytest.raises(codec.StateError, match=f"state of {size} bytes is larger than the "
@@ -88,7 +93,8 @@ def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(elem
                                                                             n_elements):
     specs = _specs(element, n_elements)
     n_inputs = (n_elements + 1) * (2 if element == "beam2d" else 3)
-    rt = beam.BeamRuntime(am, element, n_elements, _defaults(specs), [0.0] * n_inputs)
+    rt = beam.BeamRuntime(am, model_config(element, n_elements), _defaults(specs),
+                          [0.0] * n_inputs)
     assert rt.advance(1e-3, [1.0] * n_inputs)[0]
     integrator, applied = rt.get_state()
     slave = {"initialized": True, "parameters": _defaults(specs), "inputs": applied,
@@ -96,7 +102,7 @@ def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(elem
     model = {"model_identifier": "AncfBeam2D", "element": element, "n_elements": n_elements}
     doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
     worst = json.dumps(_longest(doc)).encode()  # default separators: ", " and ": "
-    limit = beam.max_state_bytes(element, n_elements, _defaults(specs))
+    limit = beam.max_state_bytes(_sizes(element, n_elements), _defaults(specs))
     assert len(worst) <= limit
     # tight enough to mean something: the worst case plus at most 3 kB (the 2 kB allowance
     # for keys and strings and slack per number), a few kB in all

@@ -1,7 +1,8 @@
 """Library side of the FMU: FMI parameter values -> ``ancf_model`` calls.
 
-No physics here: the model is ``ancf_model.straight_beam``, the time stepper
-``ancf_model.GeneralizedAlpha``; this module only translates names, checks ranges,
+No physics here: the model is what the build configuration's builder returns
+(:mod:`.models`), the time stepper ``ancf_model.GeneralizedAlpha``; this module only
+translates names, checks ranges,
 keeps the flat input/output vectors of :mod:`.layout` and makes failed steps side-effect
 free.  The library module is passed in (``am``) so that the FMU can use its bundled copy
 and tests the repository's.
@@ -16,7 +17,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import codec, layout
+from . import codec, layout, models
 
 
 def import_library(package: str) -> ModuleType:
@@ -81,15 +82,12 @@ def check_parameters(specs: list, values: dict) -> list:
     return problems
 
 
-def _vector(values: dict, prefix: str, dim: int) -> tuple:
-    return tuple(float(values[f"{prefix}_{a}"]) for a in layout.AXES[:dim])
+def sizes(model) -> dict:
+    """What bounds a state of ``model``: ``dim``, ``n_nodes``, ``n_dof`` (plain ints)."""
+    return {"dim": int(model.dim), "n_nodes": int(model.n_nodes), "n_dof": int(model.n_dof)}
 
 
-def _dimension(element: str) -> int:
-    return 2 if element == "beam2d" else 3
-
-
-def max_state_bytes(element: str, n_elements: int, parameter_names) -> int:
+def max_state_bytes(size: dict, parameter_names) -> int:
     """Largest serialized state (:mod:`.codec`) an FMU of this size can produce [bytes].
 
     Counts every number a state holds, each at its longest text form (a few kB for a
@@ -97,16 +95,13 @@ def max_state_bytes(element: str, n_elements: int, parameter_names) -> int:
 
     Parameters
     ----------
-    element : str
-        ``"beam2d"`` or ``"beam3d"``.
-    n_elements : int
-        Number of elements.
+    size : dict
+        :func:`sizes` of the FMU's model.
     parameter_names : iterable of str
         The FMU's parameters.
     """
     names = list(parameter_names)
-    dim, n_nodes = _dimension(element), n_elements + 1
-    n_dof = 2 * dim * n_nodes  # [r, r'] per node
+    dim, n_nodes, n_dof = size["dim"], size["n_nodes"], size["n_dof"]
     torque = 1 if dim == 2 else 3
     numbers = (4 * n_dof  # q, v, a, factor_q
                + n_nodes * (3 * dim + torque)  # forces, torques; inputs, applied (slave)
@@ -134,10 +129,8 @@ class BeamRuntime:
     ----------
     am : module
         The ``ancf_model`` package to use.
-    element : str
-        ``"beam2d"`` or ``"beam3d"``.
-    n_elements : int
-        Number of elements.
+    config : dict
+        Build configuration of the model (:func:`.models.build`).
     parameters : dict
         FMI parameter name -> value (already checked with :func:`check_parameters`).
     inputs : sequence of float
@@ -146,40 +139,31 @@ class BeamRuntime:
         Initial time [s].
     """
 
-    def __init__(self, am: ModuleType, element: str, n_elements: int, parameters: dict,
-                 inputs, start_time: float = 0.0):
+    def __init__(self, am: ModuleType, config: dict, parameters: dict, inputs,
+                 start_time: float = 0.0):
         self.parameters = dict(parameters)
-        self.dim = _dimension(element)
-        self.n_nodes = n_elements + 1
         self._am = am
         p = self.parameters
         self.max_steps = int(p["max_internal_steps"])
-        self._applied = _forces(inputs, self.n_nodes, self.dim, "the initial nodal forces")
         try:
-            self.integrator = self._integrator(element, n_elements, float(start_time))
+            model = models.build(am, config, p)
+            self.dim, self.n_nodes = int(model.dim), int(model.n_nodes)
+            self._applied = _forces(inputs, self.n_nodes, self.dim,
+                                    "the initial nodal forces")
+            self.integrator = self._integrator(model, float(start_time))
         except (ArithmeticError, np.linalg.LinAlgError) as exc:  # valid, absurd values
             raise ValueError(f"the parameters give a model that cannot be computed "
                              f"({exc}): are their magnitudes physical?") from None
         self._y = self._empty()
 
-    def _integrator(self, element: str, n_elements: int, start_time: float):
-        """The model of the parameters and its time stepper at the initial state."""
-        am, p = self._am, self.parameters
-        if self.dim == 2:
-            direction = (math.cos(p["angle"]), math.sin(p["angle"]))
-        else:
-            direction = _vector(p, "direction", 3)
-        model = am.straight_beam(
-            element, length=p["length"], n_elements=n_elements,
-            youngs_modulus=p["youngs_modulus"], density=p["density"], area=p["area"],
-            second_moment=p["second_moment"], root=layout.SUPPORTS[int(p["support"])],
-            origin=_vector(p, "root", self.dim), direction=direction,
-            damping=p["damping"])
+    def _integrator(self, model, start_time: float):
+        """The time stepper of ``model`` at the initial state."""
+        p = self.parameters
         forces = self._applied.reshape(self.n_nodes, self.dim) if self._applied.any() \
             else None
-        return am.GeneralizedAlpha(
+        return self._am.GeneralizedAlpha(
             model, h_max=p["max_internal_step"], rho_inf=p["rho_inf"],
-            gravity=_vector(p, "gravity", self.dim), forces=forces, t0=start_time)
+            gravity=models.vector(p, "gravity", self.dim), forces=forces, t0=start_time)
 
     def _empty(self) -> list:
         return [None] * layout.output_size(self.dim, self.n_nodes)
@@ -227,15 +211,16 @@ class BeamRuntime:
 
     def _fill(self, index: int) -> None:
         dim, n, integ = self.dim, self.n_nodes, self.integrator
+        model = integ.model
         velocity = layout.tip_velocity(dim, n)
         reaction = layout.root_force(dim, n)
         energy = layout.energy(dim, n)
         if index < velocity:
             start, values = 0, integ.positions().ravel()
         elif index < reaction:
-            start, values = velocity, integ.velocities()[-1]
+            start, values = velocity, integ.velocities()[model.tip_node]
         elif index < energy:
-            start, values = reaction, integ.reaction()[0]
+            start, values = reaction, integ.reaction()[model.root_node]
         else:
             energies = integ.energies()
             start, values = energy, [energies[k] for k in layout.ENERGIES]

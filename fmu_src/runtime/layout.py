@@ -1,15 +1,16 @@
 """Index layout shared by the FMI variable table and the runtime.
 
 The runtime computes every output into one flat vector ``y`` and keeps the inputs in one
-flat vector ``u``; the FMI variables index into them.  Node indices here are 0-based
-(node 0 = root, node ``n_elements`` = tip); the FMI names are 1-based (``node[1]`` = root).
+flat vector ``u``; the FMI variables index into them.  Node indices here are 0-based,
+the model's own numbering (its root and tip are ``Model.root_node`` and ``tip_node``);
+the FMI names are 1-based (``node[k]`` is node ``k - 1``).
 
 ``u`` (``n_nodes * dim``): nodal forces, ``u[i * dim + c]`` = force on node ``i`` along
 axis ``c`` [N].
 
 ``y`` (``n_nodes * dim + 2 * dim + 3``):
 
-* ``y[i * dim + c]`` - position of node ``i``, axis ``c`` [m] (the tip is node ``n_nodes - 1``)
+* ``y[i * dim + c]`` - position of node ``i``, axis ``c`` [m]
 * ``y[tip_velocity(...) + c]`` - tip velocity [m/s]
 * ``y[root_force(...) + c]`` - support reaction on the root node [N]
 * ``y[energy(...) + k]`` - kinetic, strain, gravity potential energy [J]

@@ -1,0 +1,87 @@
+"""Model builders an FMU can name: build configuration + FMI parameters -> ``Model``.
+
+The build configuration (``"model"`` in ``ancf_fmu.json``) names a builder and its
+structural arguments, e.g. ``{"builder": "straight_beam", "element": "beam2d",
+"n_elements": 8}``.  A builder here only translates the FMI parameter values into the
+keyword arguments of the ``ancf_model`` function of the same name; node counts, the
+root and the tip come from the model it returns (``Model.n_nodes``, ``root_node``,
+``tip_node``), never from a formula here.  Used at build time (with the repository's
+``ancf_model``, to derive the variable table) and at run time (with the bundled copy).
+"""
+from __future__ import annotations
+
+import math
+from types import ModuleType
+
+from . import layout
+
+
+def vector(values: dict, prefix: str, dim: int) -> tuple:
+    """The parameters ``<prefix>_x``, ``<prefix>_y`` (, ``<prefix>_z``) as a tuple."""
+    return tuple(float(values[f"{prefix}_{a}"]) for a in layout.AXES[:dim])
+
+
+def _straight_beam(am: ModuleType, args: dict, p: dict):
+    """``ancf_model.straight_beam`` of the FMI parameters (see ``fmu_src/variables.py``).
+
+    Parameters
+    ----------
+    am : module
+        The ``ancf_model`` package.
+    args : dict
+        ``element`` (``"beam2d"`` or ``"beam3d"``) and ``n_elements`` (>= 1).
+    p : dict
+        FMI parameter name -> value: length [m], area [m^2], second_moment [m^4],
+        youngs_modulus [Pa], density [kg/m^3], damping [s], root_* [m], angle [rad]
+        (2D) or direction_* [1] (3D), support code (:data:`layout.SUPPORTS`).
+    """
+    dim = 2 if "angle" in p else 3
+    if dim == 2:
+        direction = (math.cos(p["angle"]), math.sin(p["angle"]))
+    else:
+        direction = vector(p, "direction", 3)
+    return am.straight_beam(
+        args["element"], length=p["length"], n_elements=args["n_elements"],
+        youngs_modulus=p["youngs_modulus"], density=p["density"], area=p["area"],
+        second_moment=p["second_moment"], root=layout.SUPPORTS[int(p["support"])],
+        origin=vector(p, "root", dim), direction=direction, damping=p["damping"])
+
+
+#: builder name -> function ``(am, args, parameters) -> Model``
+BUILDERS = {"straight_beam": _straight_beam}
+
+
+def check_config(config: dict) -> dict:
+    """The builder configuration, checked (``ValueError`` naming what is wrong).
+
+    Parameters
+    ----------
+    config : dict
+        ``{"builder": name, **arguments}``; ``name`` a key of :data:`BUILDERS`.
+    """
+    if not isinstance(config, dict) or config.get("builder") not in BUILDERS:
+        builder = config.get("builder") if isinstance(config, dict) else config
+        raise ValueError(f"model builder must be one of {sorted(BUILDERS)}, got "
+                         f"{builder!r}")
+    return config
+
+
+def build(am: ModuleType, config: dict, parameters: dict):
+    """The model of the build configuration ``config`` for these FMI parameter values.
+
+    Parameters
+    ----------
+    am : module
+        The ``ancf_model`` package to use.
+    config : dict
+        ``{"builder": name, **arguments}`` (:func:`check_config`).
+    parameters : dict
+        FMI parameter name -> value.
+
+    Returns
+    -------
+    ancf_model.Model
+    """
+    config = check_config(config)
+    args = {k: v for k, v in config.items() if k != "builder"}
+    return BUILDERS[config["builder"]](am, args, parameters)
