@@ -11,7 +11,7 @@ beam is its mesh's node set ``"tip"``, ``Model.tip_node``); node-major
 coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
 :mod:`ancf_model.elements.base` for the strain models and residual sign.
 """
-from .constraints import Prescribed
+from .constraints import Fixed, Prescribed
 from .loads import Loading
 from .mesh import BeamMesh, Mesh
 from .model import CurvedReferenceWarning, Model, beam_from_nodes, build_model, straight_beam
@@ -22,8 +22,8 @@ from .solvers.simulate import SimulationResult, simulate
 from .solvers.static import StaticResult, solve_static
 from .state import State
 
-__all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "GeneralizedAlpha", "Loading",
-           "Mesh", "Model", "Prescribed", "SimulationResult", "State", "StaticResult", "beam_from_nodes",
-           "build_model", "eigen_modes", "natural_frequencies", "simulate", "solve_static",
-           "state_energies", "straight_beam"]
+__all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "Fixed", "GeneralizedAlpha",
+           "Loading", "Mesh", "Model", "Prescribed", "SimulationResult", "State", "StaticResult",
+           "beam_from_nodes", "build_model", "eigen_modes", "natural_frequencies", "simulate",
+           "solve_static", "state_energies", "straight_beam"]
 __version__ = "0.1.0"

@@ -15,6 +15,14 @@ Supports (per node)
     stiffens the beam under axial load; fixing only the direction is the
     clamp of the continuum beam (no rotation, free Poisson-free stretch).
 
+``(position, slope)``
+    Single components held: tuples of the component indices (global axes)
+    of ``r`` and of ``r'`` fixed at their values in ``q_fixed``, e.g.
+    ``((1,), ())`` holds only ``r_y`` (a roller on a surface normal to y).
+    The public forms :class:`ancf_model.Fixed` and
+    :class:`ancf_model.Prescribed` map to these (see
+    :func:`ancf_model.constraints.kinds`).
+
 ``T`` has orthonormal columns and each row at most one entry, so the
 reduced coordinates are ``z = T.T (q - q_fixed)``.
 """
@@ -34,6 +42,25 @@ def slope_dofs(node: int, dim: int) -> np.ndarray:
     return 2 * dim * node + dim + np.arange(dim)
 
 
+def fixed_components(kind, dim: int) -> tuple:
+    """The held components ``(position, slope)`` of a node's support.
+
+    ``kind`` is ``"free"``, ``"pinned"``, ``"clamped"`` or a pair of tuples
+    of component indices ``(position, slope)`` held at their reference
+    values (see :mod:`ancf_model.constraints` for the public forms).  Each
+    returned part is a tuple of component indices, or ``"direction"`` for
+    the slope of a clamp (its direction held, its length free).
+    """
+    every = tuple(range(dim))
+    if kind == "free":
+        return (), ()
+    if kind == "pinned":
+        return every, ()
+    if kind == "clamped":
+        return every, "direction"
+    return tuple(kind[0]), tuple(kind[1])
+
+
 def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
     """Build the support map.
 
@@ -44,7 +71,8 @@ def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
     dim : int
         Space dimension.
     supports : dict
-        ``node -> "free" | "pinned" | "clamped"`` (non-negative node indices).
+        ``node -> kind`` (non-negative node indices), a kind as in
+        :func:`fixed_components`.
     order : ndarray of int, shape (n_nodes,), optional
         Order in which the nodes' free coordinates are numbered (default
         ``0, 1, 2, ...``); a fill-reducing order keeps the reduced matrices
@@ -67,23 +95,18 @@ def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
     fixed = np.zeros(n_dof, dtype=bool)
     count = 0
     for node in range(n_nodes) if order is None else map(int, order):
-        kind = supports.get(node, "free")
-        pos, slo = position_dofs(node, dim), slope_dofs(node, dim)
-        if kind == "free":
-            target[pos] = count + np.arange(dim)
-            coef[pos] = 1.0
-            count += dim
-        else:
-            fixed[pos] = True
-        if kind == "clamped":
-            t0 = q0[slo] / np.sqrt(q0[slo] @ q0[slo])
-            target[slo] = count
-            coef[slo] = t0
-            count += 1
-        else:
-            target[slo] = count + np.arange(dim)
-            coef[slo] = 1.0
-            count += dim
+        held = fixed_components(supports.get(node, "free"), dim)
+        for idx, comps in zip((position_dofs(node, dim), slope_dofs(node, dim)), held):
+            if comps == "direction":
+                t0 = q0[idx] / np.sqrt(q0[idx] @ q0[idx])
+                target[idx], coef[idx] = count, t0
+                count += 1
+                continue
+            free = idx[[c for c in range(dim) if c not in comps]]
+            target[free] = count + np.arange(free.size)
+            coef[free] = 1.0
+            count += free.size
+            fixed[idx[list(comps)]] = True
     q_fixed = np.where(fixed, q0, 0.0)
     return target, coef, q_fixed
 

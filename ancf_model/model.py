@@ -50,7 +50,8 @@ class Model:
         E [Pa], rho [kg/m^3], A [m^2], I [m^4], damping time mu [s].
     mesh : BeamMesh
     supports : tuple of (node, kind)
-        ``kind`` is ``"free"``, ``"pinned"``, ``"clamped"`` or a
+        ``kind`` is ``"free"``, ``"pinned"``, ``"clamped"``, a
+        :class:`~ancf_model.constraints.Fixed` or a
         :class:`~ancf_model.constraints.Prescribed`.
     length : float
         Reference length L [m].
@@ -75,8 +76,9 @@ class Model:
         pattern (see :func:`ancf_model.solvers.linear.choose`).
     prescribed : tuple of (node, Prescribed)
         The driven nodes (see :mod:`ancf_model.constraints`), by node.
-    prescribed_dofs : ndarray of int, shape (k dim,)
-        Their position coordinates, in that order.
+    prescribed_dofs : ndarray of int, shape (k,)
+        Their driven coordinates, node by node: the position's and, for a
+        driven clamp, the slope's.
     """
 
     element: BeamElement
@@ -218,7 +220,7 @@ def _layout(mesh: BeamMesh, q0: np.ndarray, dim: int, supports: dict,
     """
     chain = mesh.is_chain
     order = None if chain else assembly.fill_order(mesh.connectivity, mesh.n_nodes)
-    target, coef, q_fixed = dofs.reduction(q0, dim, constraints.kinds(supports), order)
+    target, coef, q_fixed = dofs.reduction(q0, dim, constraints.kinds(supports, dim), order)
     prescribed, prescribed_dofs = constraints.prescribed_dofs(supports, dim)
     T = dofs.reduction_matrix(target, coef)
     rows = np.flatnonzero(target >= 0)
@@ -329,9 +331,13 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
         ones counting from the end of the node list as in Python (so -1 is
         the tip of a chain-numbered beam), or node-set names (``"root"``,
         ``"tip"``; an index entry overrides a set's).  A kind is ``"free"``,
-        ``"pinned"``, ``"clamped"`` or a prescribed motion
-        ``Prescribed(position=f, velocity=df, acceleration=ddf)`` (see
-        :mod:`ancf_model.constraints`).  An entry for the root node
+        ``"pinned"``, ``"clamped"`` (see :mod:`ancf_model.dofs`), single
+        components held, ``Fixed(position="y", slope="")`` (axes of ``r``
+        and ``r'`` held at their reference values: ``Fixed(position="y")``
+        is a roller that slides along x), or a prescribed motion
+        ``Prescribed(position=f, velocity=df, acceleration=ddf)``, with
+        ``slope=g`` (``slope_rate``, ``slope_acceleration``) a driven clamp
+        (see :mod:`ancf_model.constraints`).  An entry for the root node
         overrides ``root``.
     """
     dim = _element_dim(element)

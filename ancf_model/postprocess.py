@@ -2,7 +2,6 @@
 import numpy as np
 
 from . import assembly
-from .dofs import position_dofs, slope_dofs
 
 
 def kinetic_energy(model, v: np.ndarray) -> float:
@@ -46,9 +45,15 @@ def state_energies(model, q, v=None, gravity=None) -> dict:
     return energies(model, Loading(model, gravity=gravity), q, v)
 
 
-def supported_nodes(model) -> np.ndarray:
-    """Indices of nodes whose position is prescribed."""
-    return np.array([n for n, kind in model.supports if kind != "free"], dtype=int)
+def constrained_part(model, residual: np.ndarray) -> np.ndarray:
+    """``R = r - T T^T r`` (n_dof,): the part of a full residual the supports carry.
+
+    ``T`` has orthonormal columns (:mod:`ancf_model.dofs`), so ``T T^T``
+    projects on the free directions; ``R`` is ``r`` on every held
+    coordinate, exactly 0 on free ones, and at a clamp's slope the part of
+    ``r`` normal to the slope (whose length is free).
+    """
+    return residual - model.lift(model.reduce(residual))
 
 
 def reactions(model, residual: np.ndarray) -> np.ndarray:
@@ -56,27 +61,28 @@ def reactions(model, residual: np.ndarray) -> np.ndarray:
 
     With ``r = M a + Q_int - Q_ext`` evaluated over *all* coordinates, the
     support force ``R`` satisfies ``M a + Q_int = Q_ext + R``, i.e. ``R = r``
-    on the prescribed position coordinates; it is zero at other nodes.
+    on the held position coordinates (:func:`constrained_part`); it is zero
+    on free ones: at free nodes, and in the free directions of a
+    :class:`ancf_model.Fixed` support (a roller).
     """
-    out = np.zeros((model.n_nodes, model.dim))
-    for node in supported_nodes(model):
-        out[node] = residual[position_dofs(node, model.dim)]
-    return out
+    return model.nodal(constrained_part(model, residual))[0].copy()
 
 
 def reaction_moments(model, q: np.ndarray, residual: np.ndarray) -> np.ndarray:
-    """Support moments on the beam [N m] at clamped nodes, zero elsewhere.
+    """Support moments on the beam [N m] at nodes with a held slope, zero elsewhere.
 
-    A clamp fixes the slope direction; its generalized reaction ``R = r``
-    on the slope coordinates is normal to the slope ``r'`` (the slope length
-    is free), and it is the generalized force of the torque ``r' x R``
-    (see :mod:`ancf_model.loads`: a torque ``T`` acts on the slope as
-    ``(T x r') / |r'|^2``).  Returns (n_nodes,) about +z in 2D,
-    (n_nodes, 3) in 3D (no torsion component: a cable carries none).
+    The generalized reaction on a node's slope coordinates ``R``
+    (:func:`constrained_part`: normal to ``r'`` at a clamp, with a part
+    along ``r'`` at a driven clamp, which holds the stretch too) is the
+    generalized force of the torque ``r' x R`` plus, along ``r'``, a force
+    that does no rotation work (see :mod:`ancf_model.loads`: a torque
+    ``T`` acts on the slope as ``(T x r') / |r'|^2``).  Returns (n_nodes,)
+    about +z in 2D, (n_nodes, 3) in 3D (no torsion component: a cable
+    carries none).  Clamps, driven clamps and :class:`ancf_model.Fixed`
+    supports with slope components have moments.
     """
-    d = model.dim
-    out = np.zeros(model.n_nodes) if d == 2 else np.zeros((model.n_nodes, 3))
-    for node in (n for n, kind in model.supports if kind == "clamped"):
-        s, r = q[slope_dofs(node, d)], residual[slope_dofs(node, d)]
-        out[node] = s[0] * r[1] - s[1] * r[0] if d == 2 else np.cross(s, r)
-    return out
+    slope = model.nodal(q)[1]
+    held = model.nodal(constrained_part(model, residual))[1]
+    if model.dim == 2:
+        return slope[:, 0] * held[:, 1] - slope[:, 1] * held[:, 0]
+    return np.cross(slope, held)

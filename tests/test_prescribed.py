@@ -242,8 +242,8 @@ def test_prescribed_validation():
         am.Prescribed(position=(0.0, 0.0))
     with pytest.raises(ValueError, match="velocity must be a callable"):
         am.Prescribed(position=lambda t: (0.0, 0.0), velocity=3.0)
-    with pytest.raises(ValueError, match="slope direction functions"):
-        am.Prescribed(position=lambda t: (0.0, 0.0), slope=lambda t: (1.0, 0.0))
+    with pytest.raises(ValueError, match="slope_rate needs slope"):
+        am.Prescribed(position=lambda t: (0.0, 0.0), slope_rate=lambda t: (1.0, 0.0))
     drive = am.Prescribed(position=lambda t: (0.0, 0.0))
     with pytest.raises(ValueError, match=r"support node index must be an integer in \[-3, 2\]"):
         am.straight_beam("beam2d", supports={3: drive}, **kw)

@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from .. import assembly, constraints
+from .. import assembly, constraints, postprocess
 from ..loads import Loading, torque_stiffness
 from ..validation import count, finite_array, positive
 from . import linear, stability
@@ -86,6 +86,15 @@ class StaticResult:
         motion of an unsupported beam) count as stable.  Judged on the
         symmetric part of the tangent (exact for conservative loads:
         forces, gravity, 2D torques; 3D torques are not conservative).
+    reactions : ndarray, shape (n_nodes, dim)
+        Forces [N] of the supports on the beam at ``q`` (as
+        ``GeneralizedAlpha.reaction()``: ``Q_int - load_factor Q_ext`` on
+        the held position coordinates), zero at free nodes and in the free
+        directions of a :class:`~ancf_model.Fixed` support.
+    reaction_moments : ndarray, shape (n_nodes,) in 2D, (n_nodes, 3) in 3D
+        Moments [N m] of the supports on the beam: clamps, driven clamps and
+        held slope components (:func:`ancf_model.postprocess.reaction_moments`),
+        zero elsewhere.
     """
 
     success: bool
@@ -99,6 +108,8 @@ class StaticResult:
     load_factor: float
     increments: int
     stable: bool
+    reactions: np.ndarray
+    reaction_moments: np.ndarray
 
 
 def _residual(model, loading, q, lam):
@@ -277,13 +288,21 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     pos, slo = model.nodal(q)
     return StaticResult(lam >= 1.0, message, q, pos.copy(), slo.copy(),
                         pos[model.tip_node].copy(), total, res, lam, accepted,
-                        _stable(model, loading, q, lam, mass))
+                        _stable(model, loading, q, lam, mass),
+                        *_reactions(model, loading, q, lam))
 
 
 def _stable(model, loading, q, lam, mass) -> bool:
     """No eigenvalue of the tangent pencil below ``-tau`` (one banded Cholesky)."""
     kb = stability.band(_tangent(model, loading, q, lam), model.pattern.u)
     return stability.exceeds(kb, mass.band, -stability.shift(kb, mass.band))
+
+
+def _reactions(model, loading, q, lam) -> tuple:
+    """Support forces [N] and moments [N m] on the beam at ``q`` and load factor ``lam``."""
+    ext = loading.gravity_force + loading.applied(q, loading.forces, loading.torques)
+    r = assembly.internal_force(model, q) - lam * ext
+    return postprocess.reactions(model, r), postprocess.reaction_moments(model, q, r)
 
 
 def _start(model, q_start, q_p):
