@@ -201,3 +201,25 @@ def test_driven_clamp_validation_and_repr():
     assert repr(drive) == "Prescribed(position, slope, slope_rate, slope_acceleration)"
     model = am.straight_beam("beam2d", supports={"root": drive}, **kw)
     np.testing.assert_array_equal(model.prescribed_dofs, [0, 1, 2, 3])
+
+
+def test_static_driven_clamp_in_3d():
+    """The 3D clamp turned to (cos a, 0, sin a), loaded by a tip force out of that plane."""
+    a = 0.4
+    direction = np.array([np.cos(a), 0.0, np.sin(a)])
+    drive = am.Prescribed(position=lambda t: np.zeros(3), slope=lambda t: direction)
+    driven = am.straight_beam("beam3d", n_elements=4, root="free", supports={0: drive},
+                              **STRIP)
+    clamped = am.straight_beam("beam3d", n_elements=4, direction=direction, **STRIP)
+    force = {-1: (0.0, -1.0, 0.0)}
+    x, y = am.solve_static(driven, forces=force), am.solve_static(clamped, forces=force)
+    assert x.success and y.success, (x.message, y.message)
+    # the load is normal to the beam at the root, so the held root stretch matters little:
+    # measured 4.2e-10 m (also at tol = 1e-13: not Newton's) of a 1.9 mm deflection
+    np.testing.assert_allclose(x.positions, y.positions, rtol=0, atol=2e-9)
+    # the moments' lever arms differ by as much (measured 4.2e-10 N m of 0.92 N m)
+    np.testing.assert_allclose(x.reaction_moments[0], y.reaction_moments[0], rtol=0, atol=2e-9)
+    # and the moment is -tip x F of the 1 N load, to the Newton residuals (measured 2e-12)
+    np.testing.assert_allclose(x.reaction_moments[0], -np.cross(x.tip, (0.0, -1.0, 0.0)),
+                               rtol=0, atol=1e-8)
+

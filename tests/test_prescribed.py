@@ -20,6 +20,8 @@ Two references:
   ``2L/3`` of the equivalent simple pendulum) integrated by scipy's DOP853
   at rtol = atol = 1e-12.
 """
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -207,9 +209,15 @@ def test_static_solve_places_prescribed_nodes_at_t():
         am.solve_static(driven, t=float("nan"))
 
 
-def test_checkpoint_repeats_a_driven_step_bit_for_bit():
-    model = am.straight_beam("beam2d", n_elements=4, root="free",
-                             supports={0: _sine_drive(0.1, 4.0)}, **FLEXIBLE)
+@pytest.mark.parametrize("clamp", [False, True])
+def test_checkpoint_repeats_a_driven_step_bit_for_bit(clamp):
+    """A driven pin, and a driven clamp (its slope turning by 0.3 sin(4 t) rad)."""
+    drive = _sine_drive(0.1, 4.0)
+    if clamp:
+        turn = lambda t: 0.3 * np.sin(4.0 * t)  # noqa: E731
+        drive = dataclasses.replace(drive, slope=lambda t: (np.cos(turn(t)), np.sin(turn(t))))
+    model = am.straight_beam("beam2d", n_elements=4, root="free", supports={0: drive},
+                             **FLEXIBLE)
     integ = am.GeneralizedAlpha(model, h_max=1e-3, gravity=(0.0, -G))
     assert integ.step_to(0.1)
     saved = integ.get_state()
@@ -219,6 +227,9 @@ def test_checkpoint_repeats_a_driven_step_bit_for_bit():
     assert integ.step_to(0.2)
     np.testing.assert_array_equal(integ.state.q, q)
     np.testing.assert_array_equal(integ.positions()[0], (0.1 * np.sin(0.8), 0.0))
+    if clamp:  # the prescribed slope at t = 0.2 s (unit reference length)
+        np.testing.assert_allclose(model.nodal(q)[1][0], (np.cos(turn(0.2)), np.sin(turn(0.2))),
+                                   rtol=0, atol=1e-15)
 
 
 def test_a_bad_prescribed_value_is_a_failed_step_not_a_crash():

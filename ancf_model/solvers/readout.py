@@ -37,11 +37,13 @@ class StateAccess:
         """Support forces on the beam (n_nodes, dim) [N], zero at free nodes.
 
         The force each pinned, clamped or prescribed support exerts on its
-        node: ``R = M a + Q_int - Q_ext`` on the node's position
-        coordinates.  At a prescribed (driven) node this is the drive force,
-        the inertia of the node's own share of mass included.  With
-        ``moments=True`` returns ``(forces, moments)``: also the moments
-        [N m] of the clamps on the beam, (n_nodes,) about +z in 2D or
+        node: ``R = M a + Q_int - Q_ext`` on the node's held position
+        coordinates (only the held components of an
+        :class:`~ancf_model.Fixed` support).  At a prescribed (driven) node
+        this is the drive force, the inertia of the node's own share of
+        mass included.  With ``moments=True`` returns ``(forces,
+        moments)``: also the moments [N m] on the beam of the clamps, driven
+        clamps and held slope components, (n_nodes,) about +z in 2D or
         (n_nodes, 3) in 3D, zero at other nodes (see
         :func:`ancf_model.postprocess.reaction_moments`).
         """
