@@ -43,7 +43,8 @@ from pythonfmu.builder import FmuBuilder
 from fmu_src import (documentation, model_description, native_binary, provenance,
                      pythonfmu_binary)
 from fmu_src.runtime.beam import sizes
-from fmu_src.variables import ELEMENTS, default_model, model_config, variables as variable_table
+from fmu_src.variables import ELEMENTS, default_model, model_config
+from fmu_src.variables import variables as variable_table
 
 HERE = Path(__file__).resolve().parent
 LIBRARY = HERE / "ancf_model"
@@ -105,7 +106,8 @@ def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
                    "positions out (generalized-alpha time stepping)")
     config = {"format": "ancf-fmu-config", "version": 1, "model_identifier": identifier,
               "element": element, "dim": dim, "n_elements": n_elements,
-              "model": builder, "sizes": sizes(model), "package": package, "slave_module": module, "description": description,
+              "model": builder, "sizes": sizes(model), "package": package,
+              "slave_module": module, "description": description,
               "slave_class": "AncfBeamSlave", "binary": binary,
               "pystate_fix": pythonfmu_binary.pystate_fix(LINUX_BINARY)
               if binary == "pythonfmu" else None,

@@ -69,22 +69,20 @@ class AncfBeamSlave(Fmi2Slave):
         self._config = config
         self.modelName = config["model_identifier"]
         self.description = config["description"]
-        self._params = {}
         self._param_specs = []
-        self._inputs = []
         self._input_names = []
-        self._start_time = 0.0
-        self._runtime = None
-        self._preview = None
+        self._preview = None  # outputs before initialization: a cache, not FMU state
         self._bundled = {}
         self._pystate = None  # outcome of the pythonfmu work-around, for debugging
         self._refused, self._repeated_refusal = None, False  # see terminated()
-        self._mode = "instantiated"  # -> "initialization" -> "initialized" -> "terminated"
+        params, inputs = {}, []
         for spec in config["variables"]:
-            self._register(spec)
+            self._register(spec, params, inputs)
         if not self._native:
             self._fix_pythonfmu()
         self._libraries()  # a missing numpy or scipy is refused here, not later
+        # the whole FMU state, in one object (the bundle's states.FmuState)
+        self._state = self._module("states").FmuState(params, inputs)
 
     # ----------------------------------------------------------------- set-up helpers
     @classmethod
@@ -96,22 +94,23 @@ class AncfBeamSlave(Fmi2Slave):
             raise ValueError(f"{path} is not an ancf-fmu configuration file")
         return config
 
-    def _register(self, spec):
+    def _register(self, spec, params, inputs):
+        """Register one variable; its start value goes into ``params`` or ``inputs``."""
         name, binding = spec["name"], spec["binding"]
         kind, setter = binding["kind"], None
         if kind == "parameter":
-            self._params[name] = spec["start"]
+            params[name] = spec["start"]
             self._param_specs.append(spec)
-            getter = lambda n=name: self._params[n]  # noqa: E731
+            getter = lambda n=name: self._state.parameters[n]  # noqa: E731
             setter = lambda v, n=name: self._set_parameter(n, v)  # noqa: E731
         elif kind == "constant":
             getter = lambda v=spec["start"]: v  # noqa: E731
         elif kind == "input":
-            if binding["index"] != len(self._inputs):
+            if binding["index"] != len(inputs):
                 raise ValueError(f"input {name} is out of order in {self.CONFIG_FILE}")
-            self._inputs.append(float(spec["start"]))
+            inputs.append(float(spec["start"]))
             self._input_names.append(name)
-            getter = lambda k=binding["index"]: self._inputs[k]  # noqa: E731
+            getter = lambda k=binding["index"]: self._state.inputs[k]  # noqa: E731
             setter = lambda v, k=binding["index"]: self._set_input(k, v)  # noqa: E731
         else:
             getter = lambda j=binding["index"]: self._output(j)  # noqa: E731
@@ -148,7 +147,7 @@ class AncfBeamSlave(Fmi2Slave):
     @property
     def _initialized(self):
         """Whether fmi2ExitInitializationMode has run (derived from the mode)."""
-        return self._mode in ("initialized", "terminated")
+        return self._state.initialized
 
     def _bundle(self):
         """The bundle package, imported from this instance's resources directory.
@@ -175,9 +174,12 @@ class AncfBeamSlave(Fmi2Slave):
             package.__path__[:] = [str(path)]
         return package
 
-    def _new_runtime(self, parameters, inputs, start_time):
+    def _new_runtime(self, parameters, start_time, inputs=None, state=None):
+        """The configuration's model and integrator at the initial nodal forces
+        ``inputs``, or holding the integrator ``state`` (checked; no integrator made)."""
         beam, _, am = self._libraries()
-        return beam.BeamRuntime(am, self._config["model"], parameters, inputs, start_time)
+        return beam.BeamRuntime(am, self._config["model"], parameters, inputs, start_time,
+                                state)
 
     def _identity(self):
         return {k: self._config[k] for k in ("model_identifier", "element", "n_elements")}
@@ -219,25 +221,27 @@ class AncfBeamSlave(Fmi2Slave):
             self.log(f"parameter {name} is fixed after initialization; {value!r} ignored",
                      Fmi2Status.warning)
             return
-        self._params[name] = value
+        self._state.parameters[name] = value
         self._preview = None
 
     def _set_input(self, index, value):
-        self._inputs[index] = float(value)
+        self._state.inputs[index] = float(value)
         if not self._initialized:
             self._preview = None
 
     def _output(self, index):
-        runtime = self._runtime if self._initialized else self._preview_runtime()
+        runtime = self._state.runtime if self._initialized else self._preview_runtime()
         return math.nan if runtime is None else runtime.output(index)
 
     def _preview_runtime(self):
         """Outputs before exitInitializationMode: the initial state for current values."""
         if self._preview is None:
             beam, _, _ = self._libraries()
-            if beam.check_parameters(self._param_specs, self._params):
+            state = self._state
+            if beam.check_parameters(self._param_specs, state.parameters):
                 return None
-            self._preview = self._new_runtime(self._params, self._inputs, self._start_time)
+            self._preview = self._new_runtime(state.parameters, state.start_time,
+                                              state.inputs)
         return self._preview
 
     # ------------------------------------------------------------------ FMI functions
@@ -279,17 +283,18 @@ class AncfBeamSlave(Fmi2Slave):
 
     def _setup_experiment(self, start_time):
         self._in_mode("instantiated", "fmi2SetupExperiment")
-        self._start_time = float(start_time)
+        self._state.start_time = float(start_time)
         self._preview = None
 
     def _in_mode(self, mode, call):
         """Refuse ``call`` unless the FMU is in ``mode`` (FMI 2.0 calling sequence)."""
-        if self._mode == mode:
+        if self._state.mode == mode:
             return
         if self._initialized:
             raise ValueError(f"{call}: the FMU is already initialized (at t = "
-                             f"{self._runtime.time!r} s); call fmi2Reset to start again")
-        raise ValueError(f"{call} is not allowed in the FMU's state {self._mode!r} "
+                             f"{self._state.runtime.time!r} s); call fmi2Reset to start "
+                             "again")
+        raise ValueError(f"{call} is not allowed in the FMU's state {self._state.mode!r} "
                          f"(allowed in {mode!r})")
 
     def enter_initialization_mode(self):
@@ -297,38 +302,40 @@ class AncfBeamSlave(Fmi2Slave):
 
     def _enter(self):
         self._in_mode("instantiated", "fmi2EnterInitializationMode")
-        self._mode = "initialization"
+        self._state.mode = "initialization"
 
     def terminate(self):
         self._guarded("fmi2Terminate", self._terminate)
 
     def _terminate(self):
         if self._initialized:
-            self._mode = "terminated"
+            self._state.mode = "terminated"
 
     def exit_initialization_mode(self):
         self._guarded("fmi2ExitInitializationMode", self._initialize)
 
     def current_time(self):
         """The FMU's time [s]: of its state once initialized, else the start time."""
-        return self._runtime.time if self._initialized else self._start_time
+        state = self._state
+        return state.runtime.time if state.initialized else state.start_time
 
     def _initialize(self):
         self._in_mode("initialization", "fmi2ExitInitializationMode")
         beam, _, _ = self._libraries()
-        problems = beam.check_parameters(self._param_specs, self._params)
+        state = self._state
+        problems = beam.check_parameters(self._param_specs, state.parameters)
         if problems:
             raise ValueError("; ".join(problems))
         with warnings.catch_warnings(record=True) as caught:  # not on the host's stderr
             warnings.simplefilter("always")
-            runtime = self._new_runtime(self._params, self._inputs, self._start_time)
+            runtime = self._new_runtime(state.parameters, state.start_time, state.inputs)
         for warning in caught:
             self.log(f"{warning.category.__name__}: {warning.message}", Fmi2Status.warning)
-        self._runtime, self._mode = runtime, "initialized"
+        state.runtime, state.mode = runtime, "initialized"
         self._preview = None
         self.log(f"initialized: {self._config['element']}, {self._config['n_elements']} "
-                 f"elements, t = {self._start_time!r} s, internal step <= "
-                 f"{self._params['max_internal_step']!r} s", Fmi2Status.ok)
+                 f"elements, t = {state.start_time!r} s, internal step <= "
+                 f"{state.parameters['max_internal_step']!r} s", Fmi2Status.ok)
 
     def do_step(self, current_time, step_size):
         ok = self._guarded("doStep", self._step, current_time, step_size)
@@ -339,10 +346,7 @@ class AncfBeamSlave(Fmi2Slave):
 
     def _request(self, current_time, step_size):
         """What decides a doStep's outcome: arguments, inputs and state (not counters)."""
-        state = None if self._runtime is None else self._libraries()[1].Snapshot(
-            {}, {}, {k: v for k, v in self._runtime.get_state()[0].items()
-                     if not k.startswith("n_")}).to_bytes()
-        return (current_time, step_size, tuple(self._inputs), state)
+        return (current_time, step_size) + self._state.fingerprint()
 
     def terminated(self):
         """fmi2Terminated: True only after a refused doStep was repeated unchanged.
@@ -359,32 +363,20 @@ class AncfBeamSlave(Fmi2Slave):
         return False
 
     def _step(self, current_time, step_size):
-        if self._mode == "terminated":
+        if self._state.mode == "terminated":
             raise ValueError("the FMU was terminated (fmi2Terminate); call fmi2Reset to "
                              "start again")
         if not self._initialized:
             return self._refuse("the FMU is not initialized (call "
                                 "fmi2ExitInitializationMode first)")
-        t_now, t_end = self._runtime.time, current_time + step_size
-        problem = self._module("access").step_problem(
-            t_now, current_time, step_size, self._input_names, self._inputs,
-            self.TIME_RTOL)
-        if problem is not None:
-            return self._refuse(problem)
-        problem = self._runtime.check_step(t_end, step_size)  # step count, shortest step
-        if problem is not None:
-            return self._refuse(f"{problem}; the state is unchanged at t = {t_now!r} s")
-        ok, message = self._runtime.advance(t_end, self._inputs)
-        if not ok:
-            return self._refuse(f"the step from t = {t_now!r} s to {t_end!r} s failed "
-                                f"({message}); the state is unchanged at t = {t_now!r} s, "
-                                "retry with a smaller communication step")
-        return True
+        problem = self._state.step(current_time, step_size, self._input_names,
+                                   self.TIME_RTOL)
+        return True if problem is None else self._refuse(problem)
 
     # -------------------------------------------------------------------- FMU state
     # (the bundle's ``states`` module: snapshot, checks, restore)
     def _get_fmu_state(self):
-        return self._guarded("fmi2GetFMUstate", self._module("states").snapshot, self)
+        return self._guarded("fmi2GetFMUstate", self._state.snapshot, self._identity())
 
     def _set_fmu_state(self, state):
         self._guarded("fmi2SetFMUstate", self._module("states").restore, self, state)
@@ -399,7 +391,7 @@ class AncfBeamSlave(Fmi2Slave):
     def state_limit(self):
         """Largest serialized state this FMU can produce [bytes] (refused above it)."""
         beam, _, _ = self._libraries()
-        return beam.max_state_bytes(self._config["sizes"], self._params)
+        return beam.max_state_bytes(self._config["sizes"], self._state.parameters)
 
     @staticmethod
     def _fmu_state_to_bytes(state):

@@ -18,8 +18,7 @@ MODEL = {"model_identifier": "AncfBeam2D", "element": "beam2d", "n_elements": 2}
 
 def _snapshot(rng):
     slave = {"initialized": True, "parameters": {"length": 1.2, "support": 1},
-             "inputs": rng.standard_normal(6).tolist(), "applied": [0.0] * 6,
-             "start_time": 0.1}
+             "inputs": rng.standard_normal(6).tolist(), "start_time": 0.1}
     integrator = {"t": 0.1 + 1e-17, "q": rng.standard_normal(12) * 1e-300,
                   "v": np.array([np.nan, np.inf, -np.inf, -0.0, 5e-324, 1.7e308]),
                   "steps": np.arange(3), "n_steps": 7, "history": {"h": 1e-4, "ok": True}}
@@ -71,9 +70,10 @@ def _tampered(change):
     (b"cos\nsystem\n(S'touch /tmp/x'\ntR.", "not UTF-8 JSON"),  # protocol-0 pickle
     (b"[1, 2, 3]", "format"),
     (b'{"format": "something-else", "version": 1}', "format"),
-    (b'{"format": "ancf-fmu-state", "version": 2}', "version 2"),
+    (b'{"format": "ancf-fmu-state", "version": 1}', "version 1"),  # applied twice
+    (b'{"format": "ancf-fmu-state", "version": 3}', "version 3"),
     (b"[" * 100000 + b"]" * 100000, "not UTF-8 JSON"),  # recursion bomb
-    (b'{"format": "ancf-fmu-state", "version": 1, "x": ' + b"1" * 5000 + b"}",
+    (b'{"format": "ancf-fmu-state", "version": 2, "x": ' + b"1" * 5000 + b"}",
      "not UTF-8 JSON"),  # integer too long for int()
 ])
 def test_foreign_bytes_are_refused(data, reason):
@@ -106,7 +106,8 @@ def test_unsupported_values_are_not_serialized():
 
 
 def _specs(element="beam2d"):
-    return [v.to_json() for v in variables(model_config(element, 2)) if v.causality == "parameter"]
+    return [v.to_json() for v in variables(model_config(element, 2))
+            if v.causality == "parameter"]
 
 
 def _defaults(specs):

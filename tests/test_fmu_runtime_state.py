@@ -46,7 +46,7 @@ def stepped():
     inputs = [0.0] * (N_INPUTS - 1) + [-0.5]
     for k in range(1, 11):
         assert rt.advance(k * 1e-3, inputs)[0]
-    return rt, *rt.get_state()
+    return rt, rt.get_state()
 
 
 # ------------------------------------------------------------------- size before decoding
@@ -96,9 +96,9 @@ def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(elem
     rt = beam.BeamRuntime(am, model_config(element, n_elements), _defaults(specs),
                           [0.0] * n_inputs)
     assert rt.advance(1e-3, [1.0] * n_inputs)[0]
-    integrator, applied = rt.get_state()
-    slave = {"initialized": True, "parameters": _defaults(specs), "inputs": applied,
-             "applied": applied, "start_time": 0.0}
+    integrator = rt.get_state()
+    slave = {"initialized": True, "parameters": _defaults(specs),
+             "inputs": [1.0] * n_inputs, "start_time": 0.0}
     model = {"model_identifier": "AncfBeam2D", "element": element, "n_elements": n_elements}
     doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
     worst = json.dumps(_longest(doc)).encode()  # default separators: ", " and ": "
@@ -111,9 +111,9 @@ def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(elem
 
 # ---------------------------------------------------------------------- keys and values
 def _blob(stepped, change):
-    rt, integrator, applied = stepped
-    slave = {"initialized": True, "parameters": dict(rt.parameters), "inputs": applied,
-             "applied": applied, "start_time": 0.0}
+    rt, integrator = stepped
+    slave = {"initialized": True, "parameters": dict(rt.parameters),
+             "inputs": list(integrator["forces"]), "start_time": 0.0}
     model = {"model_identifier": "AncfBeam2D", "element": ELEMENT, "n_elements": N_ELEMENTS}
     doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
     change(doc)
@@ -133,7 +133,7 @@ def test_codec_refuses_unknown_keys_and_values_out_of_range(stepped, change, rea
 
 
 def _integrator(stepped, **changes):
-    _, integrator, _ = stepped
+    _, integrator = stepped
     return dict(integrator, **changes)
 
 
@@ -143,37 +143,27 @@ def _integrator(stepped, **changes):
     ("h_max", 1e-300, "integrator field h_max = 1e-300 must equal"),
     ("rho_inf", 0.5, "integrator field rho_inf = 0.5 must equal the state's parameter "
                      "rho_inf = 1.0"),
-    ("forces", np.zeros(N_INPUTS), "integrator field forces must equal the state's applied"),
+    ("forces", np.zeros(N_INPUTS - 1), "state field 'forces' must be 6 finite numbers"),
+    ("forces", np.full(N_INPUTS, np.nan), "state field 'forces' must be 6 finite numbers"),
+    ("forces", ["x"] * N_INPUTS, "state field 'forces' must be a numeric array"),
     ("torques", np.ones(N_ELEMENTS + 1), "integrator field torques must be 0"),
     ("t", -1.0, r"integrator field t = -1.0 s must be >= the state's start time 0.0 s"),
     ("unknown", 1, r"unknown fields \['unknown'\]"),
 ])
 def test_runtime_refuses_states_that_do_not_fit_and_changes_nothing(stepped, field, value,
                                                                     reason):
-    rt, _, applied = stepped
+    rt, _ = stepped
     before = rt.get_state()
     with pytest.raises(ValueError, match=reason):
-        rt.set_state(_integrator(stepped, **{field: value}), applied, 0.0)
+        rt.set_state(_integrator(stepped, **{field: value}), 0.0)
     after = rt.get_state()
-    assert after[1] == before[1]
-    assert all(np.array_equal(after[0][k], before[0][k]) for k in before[0])
-
-
-@pytest.mark.parametrize("applied, reason", [
-    ([0.0] * (N_INPUTS - 1), "applied forces must be 6 finite numbers"),
-    ([math.nan] * N_INPUTS, "applied forces must be 6 finite numbers"),
-    (["x"] * N_INPUTS, "applied forces must be 6 numbers"),
-])
-def test_runtime_refuses_bad_applied_forces(stepped, applied, reason):
-    rt, integrator, _ = stepped
-    with pytest.raises(ValueError, match=reason):
-        rt.set_state(integrator, applied, 0.0)
+    assert all(np.array_equal(after[k], before[k]) for k in before)
 
 
 def test_a_fitting_state_is_restored(stepped):
-    rt, integrator, applied = stepped
+    rt, integrator = stepped
     twin = _runtime()
-    twin.set_state(integrator, applied, 0.0)
+    twin.set_state(integrator, 0.0)
     assert twin.output(0) == rt.output(0) and twin.time == rt.time
 
 

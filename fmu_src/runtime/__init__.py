@@ -4,6 +4,8 @@
 (``_ancf_fmu_<digest>``) together with the ``ancf_model`` library as its subpackage, so
 that two different FMUs in one Python process never share (or shadow) each other's code.
 
-Modules: :mod:`.layout` (flat input/output vectors), :mod:`.beam` (FMI parameters ->
-library calls), :mod:`.codec` (FMU state snapshots and their JSON byte form).
+Modules: :mod:`.layout` (flat input/output vectors), :mod:`.models` (the model builders
+a build configuration can name), :mod:`.beam` (FMI parameters -> library calls),
+:mod:`.states` (the FMU state of an instance, in one object), :mod:`.codec` (FMU state
+snapshots and their JSON byte form).
 """

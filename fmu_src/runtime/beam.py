@@ -104,7 +104,7 @@ def max_state_bytes(size: dict, parameter_names) -> int:
     dim, n_nodes, n_dof = size["dim"], size["n_nodes"], size["n_dof"]
     torque = 1 if dim == 2 else 3
     numbers = (4 * n_dof  # q, v, a, factor_q
-               + n_nodes * (3 * dim + torque)  # forces, torques; inputs, applied (slave)
+               + n_nodes * (2 * dim + torque)  # forces, torques (integrator); inputs
                + len(names)  # parameter values
                + 24)  # scalars, counters, array shapes, version, n_elements (18 in all)
     return codec.max_bytes(numbers, names)
@@ -123,7 +123,11 @@ def _forces(values, n_nodes: int, dim: int, what: str) -> np.ndarray:
 
 
 class BeamRuntime:
-    """One beam and its time stepper, driven through flat input/output vectors.
+    """One model and its time stepper, driven through flat input/output vectors.
+
+    The integrator state lives in one place: the integrator, or - after a restore into
+    a runtime that had none - the checked state data, from which the integrator is made
+    when a step or an output first needs it (:attr:`integrator`).
 
     Parameters
     ----------
@@ -133,37 +137,63 @@ class BeamRuntime:
         Build configuration of the model (:func:`.models.build`).
     parameters : dict
         FMI parameter name -> value (already checked with :func:`check_parameters`).
-    inputs : sequence of float
-        Initial nodal forces ``u`` [N] (see :mod:`.layout`).
+    inputs : sequence of float, optional
+        Initial nodal forces ``u`` [N] (see :mod:`.layout`): the integrator starts at
+        once, at the model's reference configuration.
     start_time : float
         Initial time [s].
+    state : dict, optional
+        Instead of ``inputs``: an integrator state (:meth:`get_state`) to continue from,
+        checked as by :meth:`set_state`; no integrator is made yet.
     """
 
-    def __init__(self, am: ModuleType, config: dict, parameters: dict, inputs,
-                 start_time: float = 0.0):
+    def __init__(self, am: ModuleType, config: dict, parameters: dict, inputs=None,
+                 start_time: float = 0.0, state: Optional[dict] = None):
         self.parameters = dict(parameters)
         self._am = am
-        p = self.parameters
-        self.max_steps = int(p["max_internal_steps"])
+        self.max_steps = int(self.parameters["max_internal_steps"])
+        self._integrator, self._pending = None, None
+        self.model = self._computed(models.build, am, config, self.parameters)
+        self.dim, self.n_nodes = int(self.model.dim), int(self.model.n_nodes)
+        self._y = self._empty()
+        if state is None:
+            forces = _forces(inputs, self.n_nodes, self.dim, "the initial nodal forces")
+            self._integrator = self._computed(self._new_integrator, forces,
+                                              float(start_time))
+        else:
+            self.set_state(state, start_time)
+
+    @staticmethod
+    def _computed(function, *args):
+        """``function(*args)``; valid but absurd parameter values are a ValueError."""
         try:
-            model = models.build(am, config, p)
-            self.dim, self.n_nodes = int(model.dim), int(model.n_nodes)
-            self._applied = _forces(inputs, self.n_nodes, self.dim,
-                                    "the initial nodal forces")
-            self.integrator = self._integrator(model, float(start_time))
-        except (ArithmeticError, np.linalg.LinAlgError) as exc:  # valid, absurd values
+            return function(*args)
+        except (ArithmeticError, np.linalg.LinAlgError) as exc:
             raise ValueError(f"the parameters give a model that cannot be computed "
                              f"({exc}): are their magnitudes physical?") from None
-        self._y = self._empty()
 
-    def _integrator(self, model, start_time: float):
-        """The time stepper of ``model`` at the initial state."""
+    def _new_integrator(self, forces: np.ndarray, t0: float):
+        """The time stepper of the model, loaded by ``forces`` [N], at rest at ``t0``."""
         p = self.parameters
-        forces = self._applied.reshape(self.n_nodes, self.dim) if self._applied.any() \
-            else None
+        held = forces.reshape(self.n_nodes, self.dim) if forces.any() else None
         return self._am.GeneralizedAlpha(
-            model, h_max=p["max_internal_step"], rho_inf=p["rho_inf"],
-            gravity=models.vector(p, "gravity", self.dim), forces=forces, t0=start_time)
+            self.model, h_max=p["max_internal_step"], rho_inf=p["rho_inf"],
+            gravity=models.vector(p, "gravity", self.dim), forces=held, t0=t0)
+
+    @property
+    def integrator(self):
+        """The ``GeneralizedAlpha`` stepper, made from a restored state on first use.
+
+        The library has no constructor from a state: the stepper is made at the state's
+        loads and time and then set to the state (its initial accelerations replaced).
+        """
+        if self._integrator is None:
+            state = self._pending
+            forces = np.asarray(state["forces"], dtype=float).ravel()
+            integrator = self._computed(self._new_integrator, forces, float(state["t"]))
+            integrator.set_state(state)
+            self._integrator, self._pending = integrator, None
+        return self._integrator
 
     def _empty(self) -> list:
         return [None] * layout.output_size(self.dim, self.n_nodes)
@@ -171,7 +201,9 @@ class BeamRuntime:
     @property
     def time(self) -> float:
         """Current time [s]."""
-        return float(self.integrator.t)
+        if self._integrator is None:
+            return float(self._pending["t"])
+        return float(self._integrator.t)
 
     def advance(self, t_end: float, inputs) -> tuple:
         """Integrate to ``t_end`` with the nodal forces ``inputs`` held constant.
@@ -183,19 +215,18 @@ class BeamRuntime:
         message : str
             The integrator's message.
         """
+        integ = self.integrator
         forces = np.array(inputs, dtype=float)
-        previous = self._applied
+        previous = integ.get_state()["forces"]  # the forces the integrator holds
         changed = not np.array_equal(forces, previous)
         if changed:
-            self.integrator.set_forces(forces.reshape(self.n_nodes, self.dim))
-            self._applied = forces
-        ok = bool(self.integrator.step_to(t_end, max_steps=self.max_steps))
+            integ.set_forces(forces.reshape(self.n_nodes, self.dim))
+        ok = bool(integ.step_to(t_end, max_steps=self.max_steps))
         if ok:
             self._y = self._empty()
         elif changed:
-            self.integrator.set_forces(previous.reshape(self.n_nodes, self.dim))
-            self._applied = previous
-        return ok, str(self.integrator.message)
+            integ.set_forces(previous.reshape(self.n_nodes, self.dim))
+        return ok, str(integ.message)
 
     def output(self, index: int) -> float:
         """Entry ``index`` of the output vector ``y`` of :mod:`.layout`.
@@ -210,8 +241,7 @@ class BeamRuntime:
         return value
 
     def _fill(self, index: int) -> None:
-        dim, n, integ = self.dim, self.n_nodes, self.integrator
-        model = integ.model
+        dim, n, integ, model = self.dim, self.n_nodes, self.integrator, self.model
         velocity = layout.tip_velocity(dim, n)
         reaction = layout.root_force(dim, n)
         energy = layout.energy(dim, n)
@@ -226,11 +256,11 @@ class BeamRuntime:
             start, values = energy, [energies[k] for k in layout.ENERGIES]
         self._y[start:start + len(values)] = [float(v) for v in values]
 
-    def get_state(self) -> tuple:
-        """``(integrator state, applied forces)`` as private copies."""
-        state = {k: (v.copy() if isinstance(v, np.ndarray) else v)
-                 for k, v in self.integrator.get_state().items()}
-        return state, self._applied.tolist()
+    def get_state(self) -> dict:
+        """The integrator state (``GeneralizedAlpha.get_state``) as a private copy."""
+        state = self._pending if self._integrator is None \
+            else self._integrator.get_state()
+        return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
 
     def check_step(self, t_end: float, step_size: float) -> Optional[str]:
         """Why a communication step to ``t_end`` is refused before integrating, or None.
@@ -246,7 +276,7 @@ class BeamRuntime:
             The master's communication step size [s] (named in the message).
         """
         timegrid = self._am.solvers.timegrid
-        t_now, h_max = self.time, self.integrator.h_max
+        t_now, h_max = self.time, self.parameters["max_internal_step"]
         n, h_min, _ = timegrid.plan(t_now, t_end, h_max)
         if n > self.max_steps:
             return (f"communicationStepSize = {step_size!r} s needs {n} internal steps of "
@@ -259,21 +289,23 @@ class BeamRuntime:
                     f"({timegrid.MIN_STEP_RATIO:g} of max(max_internal_step, |t|))")
         return None
 
-    def set_state(self, state: dict, applied, start_time: Optional[float] = None) -> None:
+    def set_state(self, state: dict, start_time: Optional[float] = None) -> None:
         """Restore what :meth:`get_state` returned (``ValueError`` if malformed).
 
         Beyond the library's checks the state must fit this runtime: ``h_max`` and
-        ``rho_inf`` equal to the parameters ``max_internal_step`` and ``rho_inf``, the
-        integrator's forces equal to ``applied``, no torques, ``t >= start_time``.
-        Nothing changes when the state is refused.
+        ``rho_inf`` equal to the parameters ``max_internal_step`` and ``rho_inf``, no
+        torques, ``t >= start_time``.  Nothing changes when the state is refused.  A
+        runtime with an integrator sets it (``GeneralizedAlpha.set_state``); one without
+        keeps the checked data for :attr:`integrator`.
         """
-        forces = _forces(applied, self.n_nodes, self.dim, "the state's applied forces")
         self._check_settings(state)
-        parsed = self._am.solvers.checkpoint.parse_state(self.integrator.model, state)
-        self._check_fits(parsed, forces, start_time)
-        self.integrator.set_state(
-            {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()})
-        self._applied = forces
+        parsed = self._am.solvers.checkpoint.parse_state(self.model, state)
+        self._check_fits(parsed, start_time)
+        copy = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
+        if self._integrator is None:
+            self._pending = copy
+        else:
+            self._integrator.set_state(copy)
         self._y = self._empty()
 
     def _check_settings(self, state) -> None:
@@ -288,10 +320,7 @@ class BeamRuntime:
                 raise ValueError(f"integrator field {field} = {value!r} must equal the "
                                  f"state's parameter {name} = {self.parameters[name]!r}")
 
-    def _check_fits(self, d: dict, forces: np.ndarray, start_time) -> None:
-        if not np.array_equal(d["forces"].ravel(), forces):
-            raise ValueError("integrator field forces must equal the state's applied forces "
-                             f"({self.n_nodes * self.dim} values [N])")
+    def _check_fits(self, d: dict, start_time) -> None:
         if d["torques"].any():
             raise ValueError("integrator field torques must be 0 (this FMU has no torque "
                              "inputs)")

@@ -1,7 +1,8 @@
 """FMU state snapshots and their byte form (plain JSON, never pickle).
 
 A :class:`Snapshot` is what ``fmi2GetFMUstate`` hands out: deep copies of everything the
-next ``doStep`` depends on (parameters, inputs, integrator state incl. solver history).
+next ``doStep`` depends on (parameters, inputs, integrator state incl. solver history and
+the applied forces, each held once).
 ``fmi2SerializeFMUstate`` turns it into UTF-8 JSON::
 
     {"format": "ancf-fmu-state", "version": 1,
@@ -23,7 +24,8 @@ from typing import Any, Optional
 import numpy as np
 
 FORMAT = "ancf-fmu-state"
-VERSION = 1
+#: 2: the applied forces only in the integrator state (version 1 also had slave.applied)
+VERSION = 2
 #: hard cap of a serialized state [bytes], whatever the caller's bound; real states are a
 #: few kB (see :func:`max_bytes`: 64 MiB is a beam of ~30,000 3D elements)
 MAX_BYTES = 64 * 2**20
@@ -41,7 +43,7 @@ _MAX_DEPTH = 6
 _DTYPES = {"float64": np.float64, "int64": np.int64, "bool": np.bool_}
 _ARRAY_KEYS = {"__ndarray__", "shape", "data"}
 _TOP_KEYS = {"format", "version", "model", "slave", "integrator"}
-_SLAVE_KEYS = {"initialized", "parameters", "inputs", "applied", "start_time"}
+_SLAVE_KEYS = {"initialized", "parameters", "inputs", "start_time"}
 _MODEL_KEYS = {"model_identifier", "element", "n_elements"}
 
 
@@ -59,9 +61,10 @@ class Snapshot:
         Identity of the FMU that made it: ``model_identifier``, ``element``, ``n_elements``.
     slave : dict
         ``initialized`` (bool), ``parameters`` (name -> value), ``inputs`` (list of float,
-        [N]), ``applied`` (forces the integrator holds, list or None), ``start_time`` [s].
+        [N]), ``start_time`` [s].
     integrator : dict or None
-        ``ancf_model.GeneralizedAlpha.get_state()`` or None before initialisation.
+        ``ancf_model.GeneralizedAlpha.get_state()`` (with the forces it holds) or None
+        before initialisation.
     """
 
     model: dict
@@ -155,12 +158,9 @@ def _check_slave(slave: Any) -> dict:
     if not isinstance(slave["parameters"], dict) or not all(
             type(v) in (int, float) for v in slave["parameters"].values()):
         raise StateError("'slave.parameters' must map names to numbers")
-    for key in ("inputs", "applied"):
-        vec = slave[key]
-        if key == "applied" and vec is None:
-            continue
-        if not isinstance(vec, list) or not all(type(x) in (int, float) for x in vec):
-            raise StateError(f"'slave.{key}' must be a list of numbers")
+    vec = slave["inputs"]
+    if not isinstance(vec, list) or not all(type(x) in (int, float) for x in vec):
+        raise StateError("'slave.inputs' must be a list of numbers")
     if type(slave["start_time"]) is not float or not math.isfinite(slave["start_time"]):
         raise StateError(f"'slave.start_time' must be a finite number [s], got "
                          f"{slave['start_time']!r}"[:120])

@@ -1,14 +1,99 @@
-"""FMU state snapshots of the slave, their checks and their restoration (FMI glue).
+"""The FMU state of an instance (one object), its snapshots, checks and restoration.
 
-A snapshot (``codec.Snapshot``) carries the slave's variables (parameters, inputs,
-start time, initialized flag) and the integrator state.  :func:`checked` validates all of
-it before anything is applied, so a refused state leaves the FMU as it was.
-:func:`snapshot`, :func:`restore` and :func:`decoded` take the slave
-(``fmu_src/slave.py``) whose state they read or write.
+Everything the next FMI call of an instance depends on lives in one :class:`FmuState`:
+parameters, inputs, start time, the calling-sequence mode and the runtime, whose
+integrator holds the integrator state (including the applied forces).
+:meth:`FmuState.snapshot` copies it into a ``codec.Snapshot`` (serialized once, as
+JSON); :func:`checked` validates a snapshot completely and returns the new
+:class:`FmuState`, so a refused state leaves the FMU as it was and an accepted one is
+applied by one assignment.  Restoring reuses the runtime when its parameters are the
+state's (``GeneralizedAlpha.set_state``); otherwise the new runtime builds the model
+and keeps the checked integrator state, with no integrator made (and no initial
+accelerations solved) until a step or an output needs one.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any, Optional
+
+from . import codec
+from .access import step_problem
 from .beam import check_parameters
+
+#: calling-sequence modes in which the FMU is initialized
+INITIALIZED = ("initialized", "terminated")
+
+
+@dataclass
+class FmuState:
+    """The whole state of one FMU instance.
+
+    Attributes
+    ----------
+    parameters : dict
+        FMI parameter name -> value.
+    inputs : list of float
+        Nodal force inputs ``u`` [N] (:mod:`.layout`), applied at the next doStep.
+    start_time : float
+        Start time of fmi2SetupExperiment [s].
+    mode : str
+        ``"instantiated"``, ``"initialization"``, ``"initialized"`` or ``"terminated"``.
+    runtime : BeamRuntime or None
+        The model and its integrator once initialized, else None.
+    """
+
+    parameters: dict
+    inputs: list
+    start_time: float = 0.0
+    mode: str = "instantiated"
+    runtime: Optional[Any] = None
+
+    @property
+    def initialized(self) -> bool:
+        """Whether fmi2ExitInitializationMode has run."""
+        return self.mode in INITIALIZED
+
+    def step(self, current_time: float, step_size: float, names, rtol: float):
+        """fmi2DoStep of an initialized FMU: None, or why it was refused (unchanged).
+
+        Parameters
+        ----------
+        current_time, step_size : float
+            The master's currentCommunicationPoint and communicationStepSize [s].
+        names : sequence of str
+            The inputs' names, for messages.
+        rtol : float
+            Accepted mismatch of ``current_time`` (:func:`.access.step_problem`).
+        """
+        runtime, inputs = self.runtime, self.inputs
+        t_now, t_end = runtime.time, current_time + step_size
+        problem = step_problem(t_now, current_time, step_size, names, inputs, rtol)
+        if problem is not None:
+            return problem
+        problem = runtime.check_step(t_end, step_size)  # step count, shortest step
+        if problem is not None:
+            return f"{problem}; the state is unchanged at t = {t_now!r} s"
+        ok, message = runtime.advance(t_end, inputs)
+        if not ok:
+            return (f"the step from t = {t_now!r} s to {t_end!r} s failed ({message}); the "
+                    f"state is unchanged at t = {t_now!r} s, retry with a smaller "
+                    "communication step")
+        return None
+
+    def fingerprint(self) -> tuple:
+        """The inputs and the integrator state without counters, as bytes: with the
+        doStep arguments, what decides a doStep's outcome."""
+        state = None if self.runtime is None else codec.Snapshot(
+            {}, {}, {k: v for k, v in self.runtime.get_state().items()
+                     if not k.startswith("n_")}).to_bytes()
+        return tuple(self.inputs), state
+
+    def snapshot(self, identity: dict) -> codec.Snapshot:
+        """The state as a ``codec.Snapshot`` of private copies (fmi2GetFMUstate)."""
+        values = {"initialized": self.initialized, "parameters": dict(self.parameters),
+                  "inputs": list(self.inputs), "start_time": self.start_time}
+        integrator = None if self.runtime is None else self.runtime.get_state()
+        return codec.Snapshot(dict(identity), values, integrator)
 
 
 def checked_parameters(specs: list, params: dict) -> dict:
@@ -34,31 +119,8 @@ def checked_parameters(specs: list, params: dict) -> dict:
     return dict(params)
 
 
-def checked(snapshot, *, identity: dict, specs: list, n_inputs: int, runtime,
-            new_runtime) -> tuple:
-    """``(parameters, runtime holding the state)`` of a snapshot, after every check.
-
-    Parameters
-    ----------
-    snapshot : codec.Snapshot
-        The state to apply.
-    identity : dict
-        ``model_identifier``, ``element``, ``n_elements`` of this FMU.
-    specs : list of dict
-        The FMU's parameter records.
-    n_inputs : int
-        Number of inputs of this FMU.
-    runtime : BeamRuntime or None
-        The current runtime: reused (and only then changed) when its parameters are
-        the state's, after the state passed every check.
-    new_runtime : callable
-        ``new_runtime(parameters, inputs, start_time)`` builds a runtime.
-
-    Raises
-    ------
-    ValueError
-        Saying what is wrong; nothing has been changed then.
-    """
+def _check_slave(snapshot, identity: dict, specs: list, n_inputs: int) -> dict:
+    """The snapshot's parameters, after the checks of its slave part (ValueError)."""
     if snapshot.model != identity:
         raise ValueError(f"the state was made by another FMU ({snapshot.model}); this FMU "
                          f"is {identity}")
@@ -70,62 +132,72 @@ def checked(snapshot, *, identity: dict, specs: list, n_inputs: int, runtime,
     if slave["initialized"] != (snapshot.integrator is not None):
         raise ValueError("the state is inconsistent: initialized without integrator state "
                          "or the other way round")
-    if snapshot.integrator is None:
-        return params, None
-    if slave["applied"] is None:
-        raise ValueError("the state has an integrator state but no applied forces")
-    if runtime is None or runtime.parameters != params:
-        runtime = new_runtime(params, slave["applied"], slave["start_time"])
-    runtime.set_state(snapshot.integrator, slave["applied"], slave["start_time"])
-    return params, runtime
+    return params
 
 
-def snapshot(slave):
-    """The slave's complete state as a ``codec.Snapshot`` (private copies)."""
-    _, codec, _ = slave._libraries()
-    integrator, applied = (None, None) if slave._runtime is None \
-        else slave._runtime.get_state()
-    values = {"initialized": slave._initialized, "parameters": dict(slave._params),
-              "inputs": list(slave._inputs), "applied": applied,
-              "start_time": slave._start_time}
-    return codec.Snapshot(slave._identity(), values, integrator)
+def checked(snapshot, current: FmuState, *, identity: dict, specs: list,
+            new_runtime) -> FmuState:
+    """The :class:`FmuState` a snapshot gives an instance now in ``current``.
+
+    Parameters
+    ----------
+    snapshot : codec.Snapshot
+        The state to apply (not changed; the result holds copies).
+    current : FmuState
+        The instance's state: its runtime is reused (and only then changed) when its
+        parameters are the snapshot's, after every other check passed; its mode
+        decides the mode of an uninitialized result.
+    identity : dict
+        ``model_identifier``, ``element``, ``n_elements`` of this FMU.
+    specs : list of dict
+        The FMU's parameter records.
+    new_runtime : callable
+        ``new_runtime(parameters, start_time, state)``: a runtime holding the integrator
+        ``state`` (checked there; no integrator is made).
+
+    Raises
+    ------
+    ValueError
+        Saying what is wrong; nothing has been changed then.
+    """
+    params = _check_slave(snapshot, identity, specs, len(current.inputs))
+    values, runtime = snapshot.slave, None
+    if snapshot.integrator is not None:
+        runtime = current.runtime
+        if runtime is None or runtime.parameters != params:
+            runtime = new_runtime(params, values["start_time"], snapshot.integrator)
+        else:
+            runtime.set_state(snapshot.integrator, values["start_time"])
+    mode = "initialized" if values["initialized"] else \
+        "initialization" if current.mode == "initialization" else "instantiated"
+    return FmuState(params, [float(x) for x in values["inputs"]],
+                    float(values["start_time"]), mode, runtime)
 
 
-def _checked_for(slave, state, runtime):
-    return checked(state, identity=slave._identity(), specs=slave._param_specs,
-                   n_inputs=len(slave._inputs), runtime=runtime,
-                   new_runtime=slave._new_runtime)
+def _checked_for(slave, snapshot, current):
+    return checked(snapshot, current, identity=slave._identity(), specs=slave._param_specs,
+                   new_runtime=lambda p, t, s: slave._new_runtime(p, t, state=s))
 
 
 def decoded(slave, size: int, read):
     """The snapshot in ``size`` bytes that ``read()`` returns, after every check.
 
-    The size is checked before the bytes are read; the state is checked on a scratch
-    runtime, so the slave is untouched.
+    The size is checked before the bytes are read; the state is checked against a
+    scratch state (a runtime without integrator if initialized), so the slave is
+    untouched.
     """
-    codec = slave._libraries()[1]
-    codec.check_size(size, slave.state_limit())
-    state = codec.decode(read(), slave.state_limit())
-    _checked_for(slave, state, None)
-    return state
+    limit = slave.state_limit()
+    codec.check_size(size, limit)
+    snapshot = codec.decode(read(), limit)
+    scratch = FmuState(slave._state.parameters, slave._state.inputs)
+    _checked_for(slave, snapshot, scratch)
+    return snapshot
 
 
 def restore(slave, state) -> None:
     """Apply a snapshot (or ``{"serialized": bytes}``) to the slave, all or nothing."""
-    codec = slave._libraries()[1]
     if isinstance(state, dict) and set(state) == {"serialized"}:
         state = codec.decode(state["serialized"], slave.state_limit())
-    elif isinstance(state, codec.Snapshot):
-        state = state.copy()
-    else:
+    elif not isinstance(state, codec.Snapshot):
         raise ValueError(f"{type(state).__name__} is not a state of this FMU")
-    params, runtime = _checked_for(slave, state, slave._runtime)
-    values = state.slave
-    slave._params = params
-    slave._inputs = [float(x) for x in values["inputs"]]
-    slave._start_time = float(values["start_time"])
-    slave._runtime, slave._preview = runtime, None
-    if values["initialized"]:
-        slave._mode = "initialized"
-    elif slave._mode != "initialization":
-        slave._mode = "instantiated"
+    slave._state, slave._preview = _checked_for(slave, state, slave._state), None
