@@ -14,6 +14,8 @@ coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
 from .constraints import Fixed, Prescribed
 from .loads import Loading
 from .mesh import BeamMesh, Mesh
+from .attachments import PointMass, Spring
+from .join import join
 from .model import CurvedReferenceWarning, Model, beam_from_nodes, build_model, straight_beam
 from .postprocess import state_energies
 from .solvers.dynamics import GeneralizedAlpha
@@ -23,7 +25,8 @@ from .solvers.static import StaticResult, solve_static
 from .state import State
 
 __all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "Fixed", "GeneralizedAlpha",
-           "Loading", "Mesh", "Model", "Prescribed", "SimulationResult", "State", "StaticResult",
-           "beam_from_nodes", "build_model", "eigen_modes", "natural_frequencies", "simulate",
-           "solve_static", "state_energies", "straight_beam"]
+           "Loading", "Mesh", "Model", "PointMass", "Prescribed", "SimulationResult", "Spring",
+           "State", "StaticResult", "beam_from_nodes", "build_model", "eigen_modes", "join",
+           "natural_frequencies", "simulate", "solve_static", "state_energies",
+           "straight_beam"]
 __version__ = "0.1.0"

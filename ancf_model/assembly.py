@@ -16,7 +16,6 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
-from .elements.base import axial_strain
 
 
 @dataclass(frozen=True)
@@ -48,7 +47,8 @@ def element_dofs(element_index: np.ndarray, dim: int) -> np.ndarray:
     ``q.reshape(-1, dim)`` (node-major nodal vectors).
     """
     ne = element_index.shape[0]
-    return (dim * element_index[:, :, None] + np.arange(dim)).reshape(ne, -1)
+    return (dim * element_index[:, :, None] + np.arange(dim)).reshape(
+        ne, element_index.shape[1] * dim)
 
 
 def make_pattern(dof_index: np.ndarray, target, coef) -> Pattern:
@@ -75,16 +75,20 @@ def make_pattern(dof_index: np.ndarray, target, coef) -> Pattern:
     return Pattern(sel, r, c, k, upper, flat, u, n_red, slot.ravel(), indptr, keys % n_red)
 
 
-def fill_order(connectivity: np.ndarray, n_nodes: int) -> np.ndarray:
+def fill_order(connectivity: np.ndarray, n_nodes: int, pairs=None) -> np.ndarray:
     """Node order for numbering the free coordinates: reverse Cuthill-McKee.
 
-    Nodes are adjacent when they share an element.  A beam numbered in any
-    way comes out in chain order (from one end), so its reduced matrices
-    have the bandwidth of the chain.
+    Nodes are adjacent when they share an element, or form one of the
+    extra ``pairs`` (k, 2) (springs between nodes, tied nodes).  A beam
+    numbered in any way comes out in chain order (from one end), so its
+    reduced matrices have the bandwidth of the chain.
     """
     ne, npe = connectivity.shape
     a = np.repeat(connectivity, npe, axis=1).ravel()
     b = np.tile(connectivity, (1, npe)).ravel()
+    if pairs is not None and len(pairs):
+        p = np.asarray(pairs, dtype=int)
+        a, b = np.concatenate((a, p[:, 0], p[:, 1])), np.concatenate((b, p[:, 1], p[:, 0]))
     graph = sp.csr_matrix((np.ones(a.size), (a, b)), shape=(n_nodes, n_nodes))
     return reverse_cuthill_mckee(graph, symmetric_mode=True).astype(int)
 
@@ -114,14 +118,11 @@ def scatter(model, fe: np.ndarray) -> np.ndarray:
     return np.bincount(idx, weights=fe.ravel(), minlength=n)
 
 
-def _split(model, x: np.ndarray):
-    """``r'`` (axial term), ``r'`` and ``r''`` (bending term) at the shared points."""
-    n = model.n_gauss[0]
-    return x[:, :n], x[:, :n], x[:, n:]
-
-
 def element_kernels(model, q: np.ndarray, order: int = 1):
     """Strain energy, internal forces and (order 2) stiffness per element.
+
+    The law is the element object's (:meth:`ancf_model.elements.beam.BeamElement.energy`);
+    this function only gathers, applies the tables and returns element arrays.
 
     Parameters
     ----------
@@ -134,72 +135,44 @@ def element_kernels(model, q: np.ndarray, order: int = 1):
     -------
     energy : ndarray, shape (n_elements,)
         Strain energy per element [J].
-    fe : ndarray, shape (n_elements, 4, dim), if ``order >= 1``
+    fe : ndarray, shape (n_elements, n_vectors_e, dim), if ``order >= 1``
         Elastic forces ``dU/de`` [N].
-    ke : ndarray, shape (n_elements, 4 dim, 4 dim), if ``order >= 2``
+    ke : ndarray, shape (n_elements, n_e, n_e), if ``order >= 2``
         Tangent stiffness ``d fe / de``.
     """
-    kern = model.kernels
-    a_ax, a_b, b_b = _split(model, model.G @ gather(model, q))
-    ax = axial_strain(a_ax, model.strain, order)
-    de = ax[0] - model.eps0
-    bend = kern.bending_energy(a_b, b_b, model.k0, model.strain, order)
-    ea_w, ei_w = model.EA * model.w, model.EI * model.w
-    energy = 0.5 * np.sum(ea_w * de * de, axis=1) + np.sum(ei_w * bend[0], axis=1)
+    out = model.element.energy(model, model.G @ gather(model, q), order)
     if order == 0:
-        return (energy,)
-    d = model.dim
-    gb = ei_w[..., None] * bend[1]
-    stack = np.concatenate(((ea_w * de)[..., None] * ax[1] + gb[..., :d], gb[..., d:]), axis=1)
-    fe = model.Gt @ stack
+        return out
+    fe = model.Gt @ out[1]
     if order == 1:
-        return energy, fe
-    h_ax = ea_w[..., None, None] * (ax[1][..., :, None] * ax[1][..., None, :]
-                                    + de[..., None, None] * ax[2])
-    ke = element_matrix(model, h_ax, ei_w[..., None, None] * bend[2])
-    return energy, fe, ke
+        return out[0], fe
+    return out[0], fe, element_matrix(model, out[2])
 
 
-def element_matrix(model, h_ax: np.ndarray, h_b: np.ndarray) -> np.ndarray:
-    """Element matrices from quadrature-point second derivatives.
+def element_matrix(model, h: np.ndarray) -> np.ndarray:
+    """Element matrices ``D^T h D`` from weighted quadrature-point second derivatives.
 
-    ``h_ax`` (ne, n, dim, dim) is taken with respect to ``r'``, ``h_b``
-    (ne, n, 2 dim, 2 dim) with respect to ``(r', r'')``, both at the shared
-    Gauss points and already including the weights.
+    ``h`` (ne, n, nk dim, nk dim) is taken with respect to the ``nk``
+    kinematic quantities of ``model.Db`` (ne, n, nk, n_vectors_e) at each
+    of the ``n`` points (beams: ``r'``, ``r''``).
     """
-    ne, n, d = h_b.shape[0], h_b.shape[1], model.dim
-    h = h_b.copy()
-    h[..., :d, :d] += h_ax
-    ke = np.einsum("egpi,egpxqy,egqj->eixjy", model.Db, h.reshape(ne, n, 2, d, 2, d),
+    ne, n, nk, nv = model.Db.shape
+    d = model.dim
+    ke = np.einsum("egpi,egpxqy,egqj->eixjy", model.Db, h.reshape(ne, n, nk, d, nk, d),
                    model.Db, optimize=True)
-    return ke.reshape(ne, 4 * d, 4 * d)
+    return ke.reshape(ne, nv * d, nv * d)
 
 
 def damping_kernels(model, q: np.ndarray, v: np.ndarray, matrix: bool = False):
     """Strain-rate (Kelvin-Voigt) damping forces, optionally the matrix.
 
-    ``Q_d = mu int (EA eps_dot grad(eps) + EI k_dot . grad(k)) dx`` with the
-    damping time ``mu = model.damping`` [s]; ``Q_d = C(q) v`` is linear in
-    ``v``.  Returns ``fe`` (ne, 4, dim) and, with ``matrix``, ``C_e``.
+    The law is the element object's (``damping``); ``Q_d = C(q) v`` is
+    linear in ``v``.  Returns ``fe`` (ne, n_vectors_e, dim) and, with
+    ``matrix``, ``C_e`` (else None).
     """
-    kern, d = model.kernels, model.dim
-    a_ax, a_b, b_b = _split(model, model.G @ gather(model, q))
-    va, vb, vc = _split(model, model.G @ gather(model, v))
-    grad_e = axial_strain(a_ax, model.strain, 1)[1]
-    grad_k = kern.curvature_gradient(a_b, b_b, model.strain)  # (ne, nb, nc, 2d)
-    ea_w = model.damping * model.EA * model.w
-    ei_w = model.damping * model.EI * model.w
-    e_dot = np.sum(grad_e * va, axis=-1)
-    k_dot = np.einsum("egcx,egx->egc", grad_k, np.concatenate((vb, vc), axis=-1))
-    gb = ei_w[..., None] * np.einsum("egc,egcx->egx", k_dot, grad_k)
-    stack = np.concatenate(((ea_w * e_dot)[..., None] * grad_e + gb[..., :d], gb[..., d:]),
-                           axis=1)
-    fe = model.Gt @ stack
-    if not matrix:
-        return fe, None
-    h_ax = ea_w[..., None, None] * grad_e[..., :, None] * grad_e[..., None, :]
-    h_b = ei_w[..., None, None] * np.einsum("egcx,egcy->egxy", grad_k, grad_k)
-    return fe, element_matrix(model, h_ax, h_b)
+    stack, h = model.element.damping(model, model.G @ gather(model, q),
+                                     model.G @ gather(model, v), matrix)
+    return model.Gt @ stack, (element_matrix(model, h) if matrix else None)
 
 
 def inertia_and_internal_force(model, q: np.ndarray, acc: np.ndarray) -> np.ndarray:
@@ -220,14 +193,14 @@ def fused_force(model, nodal: np.ndarray) -> np.ndarray:
     slope), its coordinates and accelerations: the layout the integrator
     updates in place, so that the hot path gathers with one indexing call.
     """
-    stack = model.kernels.hot_stack(model, model.G_dyn @ nodal[model.element_index])
+    stack = model.element.hot_stack(model, model.G_dyn @ nodal[model.element_index])
     return scatter(model, model.G_dyn_t @ stack)
 
 
 def internal_force(model, q: np.ndarray, v=None) -> np.ndarray:
     """Global internal force ``Q_int = dU/dq (+ C(q) v)`` [N], shape (n_dof,)."""
     fe = element_kernels(model, q, 1)[1]
-    if v is not None and model.damping > 0.0:
+    if v is not None and model.constants["damped"]:
         fe = fe + damping_kernels(model, q, v)[0]
     return scatter(model, fe)
 

@@ -209,3 +209,23 @@ def beam_ends(connectivity: np.ndarray, n_nodes: int) -> tuple[int, int]:
                          f"{c.shape[0]} elements and {roots.size} chain starts (unused nodes, "
                          "a ring or a disconnected mesh)")
     return int(roots[0]), node
+
+
+def one_node(key, mesh, what: str) -> int:
+    """The node index (>= 0) that ``key`` names: an index or a set of one node.
+
+    Negative indices count from the end of the node list.  ValueError,
+    naming ``what``, if ``key`` names no node or a set of several.
+    """
+    n = mesh.n_nodes
+    if isinstance(key, str):
+        nodes = mesh.node_sets.get(key)
+        if nodes is None or len(nodes) != 1:
+            raise ValueError(f"{what} must be a node index in [{-n}, {n - 1}] or the name "
+                             f"of a node set of one node {sorted(mesh.node_sets)}, got {key!r}")
+        return int(nodes[0])
+    if isinstance(key, (bool, np.bool_)) or not isinstance(key, (int, np.integer)) \
+            or not -n <= key < n:
+        raise ValueError(f"{what} must be a node index in [{-n}, {n - 1}] or a node set "
+                         f"name {sorted(mesh.node_sets)}, got {key!r}")
+    return int(key) % n

@@ -1,39 +1,27 @@
-"""The frozen :class:`Model`: mesh, material, supports and all precomputation.
+"""The frozen :class:`Model` and the public model builders.
 
-Everything independent of the state is computed once here: quadrature
-tables of shape-function derivatives per element, reference strains,
-the constant mass matrix and the gravity / line-load maps, the support map
-``q = q_fixed + T z`` and the reduced assembly pattern.
+A model is a mesh with an element object (:mod:`ancf_model.elements`),
+per-element material, supports and prescribed motion
+(:mod:`ancf_model.constraints`), discrete parts
+(:mod:`ancf_model.attachments`) and, for joined bodies
+(:func:`ancf_model.join`), ties between nodes.  Everything independent of
+the state is precomputed by :func:`ancf_model.layout.assemble`.
 """
-import warnings
 from dataclasses import dataclass
-from types import ModuleType
 
 import numpy as np
 import scipy.sparse as sp
 
-from . import assembly, constraints, dofs
+from . import assembly, attachments as parts_mod, constraints, layout
+from .elements import ELEMENTS, STRAIN_MODELS
+from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING
+from .elements.beam import BeamElement
+from .layout import CurvedReferenceWarning
+from .mesh import BeamMesh, mesh_from_nodes, one_node, straight_mesh
 from .validation import count, positive, vector
-from .elements import KERNELS, STRAIN_MODELS
-from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING, BeamElement, axial_strain, hermite
-from .mesh import BeamMesh, mesh_from_nodes, straight_mesh
-from .quadrature import gauss_unit
-from .solvers import linear
 
-
-class CurvedReferenceWarning(UserWarning):
-    """A curved ``beam3d`` reference: no out-of-plane bending stiffness.
-
-    The 3D element is a cable without torsion; its bending energy
-    ``EI/2 (|k| - |k0|)^2`` sees only the magnitude of the curvature, so a
-    curved reference has two zero-stiffness modes per element (bending out
-    of the plane of curvature).  That is the correct limit of a curved rod
-    whose torsional stiffness vanishes, not a defect of the discretisation.
-    """
-
-
-_MASS = np.array([[156, 22, 54, -13], [22, 4, 13, -3], [54, 13, 156, -22], [-13, -3, -22, 4]])
-_MASS_POW = np.array([[0, 1, 0, 1], [1, 2, 1, 2], [0, 1, 0, 1], [1, 2, 1, 2]])
+__all__ = ["CurvedReferenceWarning", "Model", "beam_from_nodes", "build_model",
+           "straight_beam"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,10 +32,24 @@ class Model:
     Attributes
     ----------
     element : BeamElement
+        The element object (metadata, tables, material law, mass).
     strain : str
         ``"elastic-line"`` or ``"green"``.
-    youngs_modulus, density, area, second_moment, damping : float
-        E [Pa], rho [kg/m^3], A [m^2], I [m^4], damping time mu [s].
+    youngs_modulus, density, area, second_moment, damping : float or None
+        E [Pa], rho [kg/m^3], A [m^2], I [m^4], damping time mu [s] when
+        every element has the same; None for joined bodies of different
+        material (see ``material``).
+    material : dict of str -> ndarray, shape (n_elements,)
+        The same per element.
+    attachments : tuple
+        The :class:`~ancf_model.PointMass` and :class:`~ancf_model.Spring`
+        objects given; ``parts`` holds them resolved to arrays.
+    ties : tuple of (node_b, node_a, kind, scale)
+        Nodes of joined bodies that share coordinates (see
+        :func:`ancf_model.join`).
+    force_scale : float
+        A force [N] below which residuals count as small for the static
+        solver: the largest ``EI / L^2`` of the model.
     mesh : BeamMesh
     supports : tuple of (node, kind)
         ``kind`` is ``"free"``, ``"pinned"``, ``"clamped"``, a
@@ -83,43 +85,51 @@ class Model:
 
     element: BeamElement
     strain: str
-    youngs_modulus: float
-    density: float
-    area: float
-    second_moment: float
-    damping: float
+    youngs_modulus: object
+    density: object
+    area: object
+    second_moment: object
+    damping: object
     mesh: BeamMesh
     supports: tuple
-    kernels: ModuleType
+    attachments: tuple
     q0: np.ndarray
     G: np.ndarray
     Gt: np.ndarray
+    G_dyn: np.ndarray
+    G_dyn_t: np.ndarray
     Db: np.ndarray
+    S: np.ndarray
     w: np.ndarray
+    element_index: np.ndarray
     eps0: np.ndarray
     k0: np.ndarray
+    constants: dict
+    material: dict
+    parts: parts_mod.Parts
+    ties: tuple
     mass_matrix: sp.csr_matrix
+    mass_elements: np.ndarray
+    length: float
+    force_scale: float
     line_map: np.ndarray
+    gravity_map: np.ndarray
+    prescribed: tuple
+    prescribed_dofs: np.ndarray
     target: np.ndarray
     coef: np.ndarray
     q_fixed: np.ndarray
     T: sp.csr_matrix
     Tt: sp.csr_matrix
     pattern: assembly.Pattern
-    mass_elements: np.ndarray
-    element_index: np.ndarray
-    G_dyn: np.ndarray
-    G_dyn_t: np.ndarray
-    hot: dict
-    length: float
     free_rows: np.ndarray
     pattern_is_selection: bool
     free_slice: slice
     dof_index: np.ndarray
+    block_dofs: np.ndarray
     chain: bool
+    column_norms: object
     linear_solver: str
-    prescribed: tuple
-    prescribed_dofs: np.ndarray
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -127,28 +137,38 @@ class Model:
     n_dof = property(lambda self: self.q0.size, doc="Number of coordinates.")
     n_red = property(lambda self: self.pattern.n_red, doc="Number of free coordinates.")
     n_gauss = (N_GAUSS_AXIAL, N_GAUSS_BENDING)
-    EA = property(lambda self: self.youngs_modulus * self.area, doc="Axial stiffness [N].")
-    EI = property(lambda self: self.youngs_modulus * self.second_moment,
-                  doc="Bending stiffness [N m^2].")
-    mass = property(lambda self: self.density * self.area * self.length, doc="Mass [kg].")
+    EA = property(lambda self: None if self.area is None else self.youngs_modulus * self.area,
+                  doc="Axial stiffness [N] (None if it differs between elements).")
+    EI = property(lambda self: None if self.second_moment is None
+                  else self.youngs_modulus * self.second_moment,
+                  doc="Bending stiffness [N m^2] (None if it differs between elements).")
+    mass = property(lambda self: float(np.sum(self.constants["rho_a_w"])
+                                       + np.sum(self.parts.masses)),
+                    doc="Total mass [kg]: the bodies and the point masses.")
     root_node = property(lambda self: int(self.mesh.node_sets["root"][0]),
                          doc="Index of the root node (the mesh's node set ``\"root\"``).")
     tip_node = property(lambda self: int(self.mesh.node_sets["tip"][0]),
                         doc="Index of the tip node (the mesh's node set ``\"tip\"``).")
 
     def __repr__(self) -> str:
-        """One line: element, strain, sizes, material [SI] and supports."""
-        extra = f", damping={self.damping:.3g} s" if self.damping else ""
-        shape = ", curved" if self.hot["curved"] else ""
+        """One line: element, strain, sizes, material [SI], supports and parts."""
+        mat = self.material
+        extra = f", damping={_shown_range(mat['damping'], 's', '.3g')}" \
+            if np.any(mat["damping"]) else ""
+        shape = ", curved" if self.constants["curved"] else ""
+        parts = f", {len(self.attachments)} attachments" if self.attachments else ""
+        ties = f", {len(self.ties)} ties" if self.ties else ""
         return (f"Model({self.element.name}, {self.strain}{shape}, {self.n_elements} elements, "
                 f"{self.n_nodes} nodes, {self.n_dof} DOF ({self.n_red} free), "
-                f"L={self.length:.6g} m, E={self.youngs_modulus:.3g} Pa, "
-                f"rho={self.density:.6g} kg/m^3, A={self.area:.3g} m^2, "
-                f"I={self.second_moment:.3g} m^4{extra}, supports={dict(self.supports)})")
+                f"L={self.length:.6g} m, E={_shown_range(mat['youngs_modulus'], 'Pa', '.3g')}, "
+                f"rho={_shown_range(mat['density'], 'kg/m^3', '.6g')}, "
+                f"A={_shown_range(mat['area'], 'm^2', '.3g')}, "
+                f"I={_shown_range(mat['second_moment'], 'm^4', '.3g')}{extra}, "
+                f"supports={dict(self.supports)}{parts}{ties})")
 
     def gravity_force(self, gravity) -> np.ndarray:
-        """Generalized gravity force ``Q_g = int rho A S^T g dx`` [N], (n_dof,)."""
-        return self.density * self.area * (self.line_map @ np.asarray(gravity, dtype=float))
+        """Generalized gravity force ``Q_g = int rho A S^T g dx + sum m g`` [N], (n_dof,)."""
+        return self.gravity_map @ np.asarray(gravity, dtype=float)
 
     def reduce(self, r: np.ndarray) -> np.ndarray:
         """Project a full vector on the free coordinates: ``T^T r``."""
@@ -166,6 +186,16 @@ class Model:
             else self.coef[rows] * z[self.target[rows]]
         return out
 
+    def project(self, q: np.ndarray, fixed: bool = True) -> np.ndarray:
+        """Free coordinates ``z`` of a full vector: least squares of ``q = q_fixed + T z``.
+
+        ``(T^T T)^-1 T^T (q - q_fixed)`` (without ``q_fixed`` for ``fixed=False``:
+        velocities); ``T^T T`` is diagonal (each row of ``T`` has at most one
+        entry) and the identity unless nodes are tied.
+        """
+        z = self.reduce(q - self.q_fixed if fixed else q)
+        return z if self.column_norms is None else z / self.column_norms
+
     def expand(self, z: np.ndarray) -> np.ndarray:
         """Full coordinates ``q = q_fixed + T z``."""
         return self.q_fixed + self.lift(z)
@@ -176,128 +206,53 @@ class Model:
         return x[:, 0], x[:, 1]
 
 
-def _mass_elements(lengths: np.ndarray, dim: int, rho_a: float) -> np.ndarray:
-    l = lengths[:, None, None]
-    me = rho_a * l / 420.0 * _MASS[None] * l ** _MASS_POW[None]
-    ne = lengths.size
-    return np.einsum("eij,xy->eixjy", me, np.eye(dim)).reshape(ne, 4 * dim, 4 * dim)
+
+def _shown_range(values: np.ndarray, unit: str, fmt: str) -> str:
+    """``"2.1e+11 Pa"`` or, if the elements differ, ``"7e+10..2.1e+11 Pa"``."""
+    lo, hi = np.min(values), np.max(values)
+    return f"{lo:{fmt}}" + ("" if lo == hi else f"..{hi:{fmt}}") + f" {unit}"
 
 
-def _line_map(lengths: np.ndarray, element_index: np.ndarray, dim: int,
-              n_dof: int) -> np.ndarray:
-    """``int S^T dx`` as (n_dof, dim): maps a load per length to nodal forces."""
-    l = lengths
-    ints = np.stack((l / 2, l * l / 12, l / 2, -l * l / 12), axis=1)  # (ne, 4)
-    dofs_e = assembly.element_dofs(element_index, dim)                 # (ne, 4 dim)
-    out = np.zeros((n_dof, dim))
-    for axis in range(dim):  # load along `axis` acts on the DOFs of that axis
-        np.add.at(out[:, axis], dofs_e[:, axis::dim], ints)
-    return out
-
-
-def _tables(mesh: BeamMesh) -> dict:
-    """Shape-function derivatives at the (shared) Gauss points of every element."""
-    x, w = gauss_unit(N_GAUSS_AXIAL)
-    l = mesh.lengths
-    d1, d2 = hermite(x, l, 1), hermite(x, l, 2)
-    G = np.ascontiguousarray(np.concatenate((d1, d2), axis=1))
-    # hot path: r', r'' and r (for the mass term)
-    G_dyn = np.ascontiguousarray(np.concatenate((d1, d2, hermite(x, l, 0)), axis=1))
-    index = (2 * mesh.connectivity[:, :, None] + np.arange(2)).reshape(-1, 4)
-    return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)),
-                G_dyn=G_dyn, G_dyn_t=np.ascontiguousarray(np.swapaxes(G_dyn, 1, 2)),
-                element_index=index, Db=np.stack((d1, d2), axis=2),
-                w=w[None] * l[:, None])
-
-
-def _layout(mesh: BeamMesh, q0: np.ndarray, dim: int, supports: dict,
-            element_index: np.ndarray) -> dict:
-    """The support map, element DOFs, assembly pattern and linear-solver choice.
-
-    The free coordinates are numbered node by node in a fill-reducing order
-    (:func:`ancf_model.assembly.fill_order`); the chain ``0-1-2-...`` keeps
-    the node order (its band is already minimal).
-    """
-    chain = mesh.is_chain
-    order = None if chain else assembly.fill_order(mesh.connectivity, mesh.n_nodes)
-    target, coef, q_fixed = dofs.reduction(q0, dim, constraints.kinds(supports, dim), order)
-    prescribed, prescribed_dofs = constraints.prescribed_dofs(supports, dim)
-    T = dofs.reduction_matrix(target, coef)
-    rows = np.flatnonzero(target >= 0)
-    selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
-    contiguous = selection and rows.size and rows[-1] - rows[0] + 1 == rows.size
-    dof_index = assembly.element_dofs(element_index, dim)
-    pattern = assembly.make_pattern(dof_index, target, coef)
-    for arr in (q_fixed, rows, dof_index, prescribed_dofs):
-        arr.setflags(write=False)
-    return dict(prescribed=prescribed, prescribed_dofs=prescribed_dofs, target=target, coef=coef, q_fixed=q_fixed, T=T, Tt=T.T.tocsr(), pattern=pattern,
-                free_rows=rows, pattern_is_selection=selection,
-                free_slice=slice(int(rows[0]), int(rows[-1]) + 1) if contiguous else None,
-                dof_index=dof_index, chain=chain, linear_solver=linear.choose(pattern))
-
-
-def _warn_if_curved_3d(dim: int, k0: np.ndarray) -> None:
-    """Warn (:class:`CurvedReferenceWarning`) for a curved ``beam3d`` reference."""
-    if dim == 3 and np.any(k0 != 0.0):
-        warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
-                      "(a cable without torsion: two zero-stiffness modes per element); "
-                      "static solves may find out-of-plane instabilities, and loads out "
-                      "of the plane of curvature meet no bending resistance",
-                      CurvedReferenceWarning, stacklevel=4)
+def _uniform(material: dict) -> dict:
+    """The user-facing scalars: each material value if all elements share it, else None."""
+    return {k: float(v[0]) if np.all(v == v[0]) else None for k, v in material.items()}
 
 
 def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
                 second_moment, supports: dict, strain: str = "elastic-line",
-                damping=0.0) -> Model:
+                damping=0.0, attachments=None) -> Model:
     """Assemble a :class:`Model` from a mesh (see :func:`straight_beam`).
 
     ``mesh`` needs the node sets ``"root"`` and ``"tip"`` (as the meshes of
     :mod:`ancf_model.mesh` have); ``supports`` maps non-negative node
-    indices to kinds.
+    indices to kinds; ``attachments`` as in :func:`straight_beam`.
     """
-    if element not in KERNELS:
-        raise ValueError(f"element must be one of {tuple(KERNELS)}, got {element!r}")
+    if element not in ELEMENTS:
+        raise ValueError(f"element must be one of {tuple(ELEMENTS)}, got {element!r}")
     if strain not in STRAIN_MODELS:
         raise ValueError(f"strain must be one of {STRAIN_MODELS}, got {strain!r}")
-    kern = KERNELS[element]
-    mat = dict(youngs_modulus=positive("youngs_modulus", youngs_modulus, "Pa"),
-               density=positive("density", density, "kg/m^3"),
-               area=positive("area", area, "m^2"),
-               second_moment=positive("second_moment", second_moment, "m^4"),
-               damping=positive("damping", damping, "s", allow_zero=True))
-    dim = kern.ELEMENT.dim
-    q0 = mesh.coordinates()
-    tab = _tables(mesh)
-    n = N_GAUSS_AXIAL
-    x = tab["G"] @ q0.reshape(-1, dim)[tab["element_index"]]
-    eps0 = axial_strain(x[:, :n], strain, 0)[0]
-    k0 = kern.reference_curvature(x[:, :n], x[:, n:], strain)
-    # a curvature below 1e-9 / l is round-off of a straight reference: make it
-    # exactly zero, so that the 3D energy is the smooth |k|^2 / 2 there
-    k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)
-    _warn_if_curved_3d(dim, k0)
-    lay = _layout(mesh, q0, dim, supports, tab["element_index"])
-    me = _mass_elements(mesh.lengths, dim, mat["density"] * mat["area"])
-    rho_a, ea, ei = mat["density"] * mat["area"], mat["youngs_modulus"] * mat["area"], \
-        mat["youngs_modulus"] * mat["second_moment"]
-    # constants of the time-loop kernels (hot_stack)
-    tab["hot"] = dict(ea_w=ea * tab["w"], ei_w2=2.0 * ei * tab["w"], rho_a_w=rho_a * tab["w"],
-                      ea_w_one_eps0=ea * tab["w"] * (1.0 + eps0),
-                      curved=bool(np.any(k0 != 0.0)))
-    for arr in (q0, eps0, k0,
-                *(v for v in tab["hot"].values() if isinstance(v, np.ndarray)),
-                *(v for v in tab.values() if isinstance(v, np.ndarray))):
-        arr.setflags(write=False)
-    return Model(element=kern.ELEMENT, strain=strain, mesh=mesh,
-                 supports=tuple(sorted(supports.items())), kernels=kern, q0=q0, eps0=eps0,
-                 k0=k0, mass_matrix=assembly.global_csr(me, lay["dof_index"], q0.size),
-                 line_map=_line_map(mesh.lengths, tab["element_index"], dim, q0.size),
-                 mass_elements=me, length=float(np.sum(mesh.lengths)), **lay, **tab, **mat)
+    values = dict(youngs_modulus=youngs_modulus, density=density, area=area,
+                  second_moment=second_moment, damping=damping)
+    material = {k: np.full(mesh.n_elements, positive(k, values[k], unit,
+                                                      allow_zero=(k == "damping")))
+                for k, unit in layout.MATERIAL.items()}
+    parts = parts_mod.resolve(attachments, mesh.positions,
+                              lambda key, what: one_node(key, mesh, what))
+    return from_parts(ELEMENTS[element], strain, mesh, material, supports, parts,
+                      tuple(attachments or ()))
+
+
+def from_parts(element, strain, mesh, material, supports, parts, attachments=(),
+               ties=()) -> Model:
+    """A :class:`Model` from an element object and resolved parts (no input checks)."""
+    fields = layout.assemble(element, strain, mesh, material, supports, parts, ties)
+    return Model(attachments=tuple(attachments), **_uniform(fields["material"]), **fields)
 
 
 def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus, density,
                   area, second_moment, root: str = "clamped", origin=None, direction=None,
-                  strain: str = "elastic-line", damping=0.0, supports=None) -> Model:
+                  strain: str = "elastic-line", damping=0.0, supports=None,
+                  attachments=None) -> Model:
     """A straight, uniform beam.
 
     Parameters
@@ -339,6 +294,10 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
         ``slope=g`` (``slope_rate``, ``slope_acceleration``) a driven clamp
         (see :mod:`ancf_model.constraints`).  An entry for the root node
         overrides ``root``.
+    attachments : sequence, optional
+        Discrete parts at nodes: :class:`~ancf_model.PointMass` and
+        :class:`~ancf_model.Spring` objects (see
+        :mod:`ancf_model.attachments`); nodes as for ``supports``.
     """
     dim = _element_dim(element)
     length = positive("length", length, "m")
@@ -349,12 +308,13 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     mesh = straight_mesh(length, n_elements, origin, direction)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
                        constraints.parse_supports(root, supports, mesh, dim), strain,
-                       damping)
+                       damping, attachments)
 
 
 def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, youngs_modulus,
                     density, area, second_moment, root: str = "clamped",
-                    strain: str = "elastic-line", damping=0.0, supports=None) -> Model:
+                    strain: str = "elastic-line", damping=0.0, supports=None,
+                    attachments=None) -> Model:
     """A beam through given nodes: any (e.g. curved) stress-free reference.
 
     Parameters
@@ -388,10 +348,10 @@ def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, young
     mesh = mesh_from_nodes(pos, slo, connectivity)
     return build_model(element, mesh, youngs_modulus, density, area, second_moment,
                        constraints.parse_supports(root, supports, mesh, dim), strain,
-                       damping)
+                       damping, attachments)
 
 
 def _element_dim(element) -> int:
-    if element not in KERNELS:
-        raise ValueError(f"element must be one of {tuple(KERNELS)}, got {element!r}")
-    return KERNELS[element].ELEMENT.dim
+    if element not in ELEMENTS:
+        raise ValueError(f"element must be one of {tuple(ELEMENTS)}, got {element!r}")
+    return ELEMENTS[element].dim

@@ -1,7 +1,7 @@
 """Derived quantities of a state: energies and support reactions."""
 import numpy as np
 
-from . import assembly
+from . import system
 
 
 def kinetic_energy(model, v: np.ndarray) -> float:
@@ -15,9 +15,9 @@ def potential_energy(model, loading, q: np.ndarray) -> float:
 
 
 def energies(model, loading, q: np.ndarray, v: np.ndarray) -> dict:
-    """Kinetic, strain and gravity potential energy [J] of a state."""
+    """Kinetic, strain (elements and springs) and gravity potential energy [J] of a state."""
     return {"kinetic": kinetic_energy(model, v),
-            "strain": assembly.strain_energy(model, q),
+            "strain": system.strain_energy(model, q),
             "potential": potential_energy(model, loading, q)}
 
 
@@ -46,14 +46,15 @@ def state_energies(model, q, v=None, gravity=None) -> dict:
 
 
 def constrained_part(model, residual: np.ndarray) -> np.ndarray:
-    """``R = r - T T^T r`` (n_dof,): the part of a full residual the supports carry.
+    """``R = r - T (T^T T)^-1 T^T r`` (n_dof,): the part of a full residual the constraints carry.
 
-    ``T`` has orthonormal columns (:mod:`ancf_model.dofs`), so ``T T^T``
-    projects on the free directions; ``R`` is ``r`` on every held
-    coordinate, exactly 0 on free ones, and at a clamp's slope the part of
-    ``r`` normal to the slope (whose length is free).
+    ``T (T^T T)^-1 T^T`` projects on the free directions (``T^T T = I``
+    unless nodes are tied, :mod:`ancf_model.dofs`); ``R`` is ``r`` on every
+    held coordinate, exactly 0 on free ones, at a clamp's slope the part of
+    ``r`` normal to the slope (whose length is free), and at the two nodes
+    of a joint (:func:`ancf_model.join`) the force of the joint on each body.
     """
-    return residual - model.lift(model.reduce(residual))
+    return residual - model.lift(model.project(residual, fixed=False))
 
 
 def reactions(model, residual: np.ndarray) -> np.ndarray:

@@ -135,11 +135,13 @@ def test_sinusoidal_pivot_matches_the_rigid_pendulum():
     assert steel < 7.5e-6
     model, q0, v0 = _steel_bar(_sine_drive(amplitude, omega), youngs_modulus=100 * 2.07e11)
     stiff = _tip_deviation(am.GeneralizedAlpha(model, h_max=5e-4, gravity=(0.0, -G), q0=q0,
-                                               v0=v0, newton_tol=1e-13), rigid, amplitude,
+                                               v0=v0, newton_tol=1e-14), rigid, amplitude,
                            omega, times)
     # 100 times stiffer: the flexibility part shrinks 100x, the O(h^2) time error stays;
-    # measured 7.7e-7 L.  (newton_tol 1e-13: the Newton error in q, amplified by
-    # 1 / (beta h^2) into the accelerations, otherwise dominates for so stiff a bar)
+    # measured 6.1e-7 L (2026-12-18).  (newton_tol 1e-14: the Newton error in q, amplified
+    # by 1 / (beta h^2) into the accelerations, otherwise dominates for so stiff a bar: with
+    # 1e-13 the deviation was 7.7e-7 or 9.3e-7 L depending on the last bit of the mass
+    # matrix, analytic or by quadrature; with 1e-14 5.9e-7 and 6.1e-7 L)
     assert stiff < steel / 3
 
 

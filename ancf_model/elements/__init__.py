@@ -1,8 +1,10 @@
-"""Element catalogue: metadata plus vectorised kernels per element kind."""
+"""Element catalogue: element objects by name (metadata, tables, law, mass)."""
 from . import beam2d, beam3d
-from .base import STRAIN_MODELS, BeamElement
+from .base import STRAIN_MODELS
+from .beam import BeamElement
 
-#: element name -> kernel module (``ELEMENT``, ``bending_energy``, ...)
-KERNELS = {"beam2d": beam2d, "beam3d": beam3d}
+#: element name -> element object (see :mod:`ancf_model.elements.beam`)
+ELEMENTS = {"beam2d": BeamElement("beam2d", 2, beam2d),
+            "beam3d": BeamElement("beam3d", 3, beam3d)}
 
-__all__ = ["BeamElement", "KERNELS", "STRAIN_MODELS"]
+__all__ = ["BeamElement", "ELEMENTS", "STRAIN_MODELS"]

@@ -39,46 +39,12 @@ the axial term (integrand of high degree; 3 would under-integrate it) and
 the same 5 points for the bending term (3 would suffice; sharing the points
 lets the time-loop kernel evaluate ``r'`` and ``|r'|`` once for both).
 """
-from dataclasses import dataclass
-
 import numpy as np
 
 STRAIN_MODELS = ("elastic-line", "green")
 #: Gauss points per element for the axial and the bending term.
 N_GAUSS_AXIAL = 5
 N_GAUSS_BENDING = N_GAUSS_AXIAL  # shared points (the kernels rely on it)
-
-
-@dataclass(frozen=True)
-class BeamElement:
-    """Metadata of a two-node cubic Hermite ANCF beam element.
-
-    Attributes
-    ----------
-    name : str
-        ``"beam2d"`` or ``"beam3d"``.
-    dim : int
-        Space dimension (2 or 3).
-    """
-
-    name: str
-    dim: int
-
-    @property
-    def nodal_dofs(self) -> int:
-        """DOFs per node: position and slope vector, ``2 * dim``."""
-        return 2 * self.dim
-
-    @property
-    def element_dofs(self) -> int:
-        """DOFs per element, ``4 * dim``."""
-        return 4 * self.dim
-
-    @property
-    def dofnames(self) -> tuple[str, ...]:
-        """Names of one node's DOFs, e.g. ``('x', 'y', 'dx', 'dy')``."""
-        axes = "xyz"[: self.dim]
-        return tuple(axes) + tuple("d" + c for c in axes)
 
 
 def hermite(xi: np.ndarray, lengths: np.ndarray, derivative: int) -> np.ndarray:

@@ -7,9 +7,7 @@ Energy density (per unit EI) ``w = (k - k0)**2 / 2``.
 """
 import numpy as np
 
-from .base import BeamElement, curvature_exponent
-
-ELEMENT = BeamElement(name="beam2d", dim=2)
+from .base import curvature_exponent
 
 
 def _rot(v: np.ndarray) -> np.ndarray:
@@ -89,7 +87,6 @@ def curvature_gradient(a, b, strain: str) -> np.ndarray:
     return curvature(a, b, strain, 1)[1][..., None, :]
 
 
-
 def hot_stack(model, x: np.ndarray) -> np.ndarray:
     """Quadrature-point forces for ``M acc + dU/dq`` in 2D (time-loop hot path).
 
@@ -101,7 +98,7 @@ def hot_stack(model, x: np.ndarray) -> np.ndarray:
     equals the generic kernels to round-off (tested).  Returns the stack
     (ne, 3 n, 2) to be multiplied by ``G_dyn^T``.
     """
-    hot, n = model.hot, model.n_gauss[0]
+    hot, n = model.constants, model.element.n_gauss
     z = x.view(np.complex128)
     a, b = z[:, :n, 0], z[:, n:2 * n, 0]
     out = np.empty(z.shape[:2], dtype=np.complex128)

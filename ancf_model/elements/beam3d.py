@@ -10,9 +10,7 @@ the smooth ``K2 / 2``.
 """
 import numpy as np
 
-from .base import BeamElement, axial_strain, curvature_exponent
-
-ELEMENT = BeamElement(name="beam3d", dim=3)
+from .base import axial_strain, curvature_exponent
 
 
 def _outer(u, v):
@@ -109,10 +107,9 @@ def curvature_gradient(a, b, strain: str) -> np.ndarray:
     return np.concatenate((da, db), axis=-1)
 
 
-
 def hot_stack(model, x: np.ndarray) -> np.ndarray:
     """Quadrature-point forces for ``M acc + dU/dq`` in 3D (see beam2d.hot_stack)."""
-    hot, n = model.hot, model.n_gauss[0]
+    hot, n = model.constants, model.element.n_gauss
     a, b, acc = x[:, :n, :3], x[:, n:2 * n, :3], x[:, 2 * n:, 3:]
     eps, grad = axial_strain(a, model.strain, 1)
     gb = 0.5 * hot["ei_w2"][..., None] * bending_energy(a, b, model.k0, model.strain, 1)[1]

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from .. import assembly, constraints
+from .. import constraints, system
 from ..loads import Loading, torque_force
 from ..state import State
 from ..validation import count, finite_array, positive
@@ -106,11 +106,11 @@ class GeneralizedAlpha(StateAccess):
         if not math.isfinite(float(t0)):
             raise ValueError(f"t0 must be finite [s], got {t0!r}")
         self.loading = Loading(model, gravity, forces, torques, distributed)
-        self._mass_band = assembly.reduced(model, model.mass_elements)
+        self._mass_band = system.reduced(model, system.mass_blocks(model))
         q = finite_array("q0", model.q0 if q0 is None else q0, model.n_dof)
-        q = model.expand(model.reduce(q - model.q_fixed))
-        v = model.T @ model.reduce(finite_array("v0", np.zeros(model.n_dof) if v0 is None else v0,
-                                             model.n_dof))
+        q = model.expand(model.project(q))
+        v = model.lift(model.project(finite_array(
+            "v0", np.zeros(model.n_dof) if v0 is None else v0, model.n_dof), fixed=False))
         drive = constraints.motion(model, float(t0)) if model.prescribed else None
         if drive is not None:
             q[model.prescribed_dofs], v[model.prescribed_dofs] = drive[0], drive[1]
@@ -137,7 +137,7 @@ class GeneralizedAlpha(StateAccess):
     def _balance(self, q, v, acc, forces, torques):
         """Full residual ``M acc + Q_int(q, v) - Q_ext(q)``."""
         mdl, ld = self.model, self.loading
-        return (mdl.mass_matrix @ acc + assembly.internal_force(mdl, q, v)
+        return (mdl.mass_matrix @ acc + system.internal_force(mdl, q, v)
                 - ld.gravity_force - ld.applied(q, forces, torques))
 
     def _dynamic_residual(self, nodal, v, ext, torques):
@@ -149,13 +149,9 @@ class GeneralizedAlpha(StateAccess):
         :mod:`ancf_model.elements.base`; Newton solves ``S dz = -r``.)
         """
         mdl = self.model
-        r = assembly.fused_force(mdl, nodal) - ext
-        if v is not None or torques is not None:
-            q = nodal[:, :mdl.dim].ravel()
-            if v is not None:
-                r += assembly.scatter(mdl, assembly.damping_kernels(mdl, q, v)[0])
-            if torques is not None:
-                r -= torque_force(mdl, q, torques)
+        r = system.dynamic_residual(mdl, nodal, v) - ext
+        if torques is not None:
+            r -= torque_force(mdl, nodal[:, :mdl.dim].ravel(), torques)
         return r
 
     @property
@@ -178,10 +174,10 @@ class GeneralizedAlpha(StateAccess):
         mdl = self.model
         # d(residual)/dq_{n+1} = (1 - af) S: factored so that dz = (...)^-1 (-r)
         ab = (1.0 - am) / (beta * h * h) * self._mass_band
-        ab = ab + (1.0 - af) * assembly.reduced(mdl, assembly.element_kernels(mdl, q, 2)[2])
-        if mdl.damping > 0.0:
-            ce = assembly.damping_kernels(mdl, q, np.zeros_like(q), matrix=True)[1]
-            ab = ab + (1.0 - af) * gamma / (beta * h) * assembly.reduced(mdl, ce)
+        ab = ab + (1.0 - af) * system.reduced(mdl, system.stiffness_blocks(mdl, q))
+        if system.damped(mdl):
+            ce = system.damping_blocks(mdl, q)
+            ab = ab + (1.0 - af) * gamma / (beta * h) * system.reduced(mdl, ce)
         self._factor = linear.factorize(mdl, ab)
         self._factor_q, self._factor_h = q.copy(), h
         self.n_factorizations += 1
@@ -209,7 +205,7 @@ class GeneralizedAlpha(StateAccess):
         f_m, m_m, applied, ext = self._step_loads(s.t, f_1, m_1, af)
         torques = m_m if m_m.any() else None
         pred = h * s.v + (0.5 * h * h) * s.a       # q_{n+1} - q_n, constant acceleration
-        vm0 = s.v + ((1 - af) * h) * s.a if mdl.damping > 0.0 else None
+        vm0 = s.v + ((1 - af) * h) * s.a if system.damped(mdl) else None
         qm0, am0 = s.q + (1 - af) * pred, s.a
         if drive is not None:
             am0 = constraints.averages(mdl, s, drive, qm0, vm0, am, af)

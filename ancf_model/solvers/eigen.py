@@ -9,8 +9,8 @@ of zero (about the round-off of the eigen-solve) are rigid-body (neutral)
 modes, ``omega = 0``; between that and ``-tau`` a mode is neutral within
 round-off and reported with the root of ``|omega^2|``.
 
-Cost: up to ``MAX_DENSE`` free coordinates a dense generalized symmetric
-eigen-solve, ``O(n^3)``.  Larger models use sparse Lanczos (``eigsh``) in
+Cost: up to ``MAX_DENSE`` free coordinates a dense symmetric eigen-solve of
+the shift-inverted pencil (below), ``O(n^3)``.  Larger models use sparse Lanczos (``eigsh``) in
 shift-invert mode about a shift ``sigma`` below the lowest eigenvalue, so
 that the eigenvalues nearest ``sigma`` are the lowest ones: ``sigma``
 starts at ``-SHIFT_TAUS * tau`` and is pushed down by factors of
@@ -23,7 +23,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.sparse.linalg import LinearOperator, eigsh
 
-from .. import assembly
+from .. import assembly, system
 from ..validation import count
 from . import linear, stability
 
@@ -96,13 +96,13 @@ def eigen_modes(model, n_modes: int = 4, about=None):
         [1/s^2] (negative for unstable modes) and ``stable``.
     """
     n_modes, q = _check(model, n_modes, about)
-    ke = assembly.element_kernels(model, q, 2)[2]
+    ke = system.stiffness_blocks(model, q)
     k = assembly.reduced_csr(model, ke)
-    m = assembly.reduced_csr(model, model.mass_elements)
-    kb, mb = stability.band(k, model.pattern.u), assembly.banded(model, model.mass_elements)
+    m = assembly.reduced_csr(model, system.mass_blocks(model))
+    kb, mb = stability.band(k, model.pattern.u), assembly.banded(model, system.mass_blocks(model))
     tau = stability.shift(kb, mb)
     if model.n_red <= MAX_DENSE or n_modes >= model.n_red - 1:
-        lam, phi = sla.eigh(k.toarray(), m.toarray(), subset_by_index=(0, n_modes - 1))
+        lam, phi = _lowest_dense((k.toarray(), m.toarray()), (kb, mb), n_modes, tau)
     else:
         lam, phi = _lowest_sparse(model, ke, (k, m), (kb, mb), n_modes, tau)
     full = (model.T @ phi).T.reshape(n_modes, model.n_nodes, 2, model.dim)[:, :, 0]
@@ -113,6 +113,36 @@ def eigen_modes(model, n_modes: int = 4, about=None):
     return EigenModes(omega, full, lam, bool(lam[0] >= -tau))
 
 
+def _shift_below(bands, tau) -> float:
+    """A shift ``sigma`` [1/s^2] below every eigenvalue: ``K - sigma M`` definite."""
+    sigma = -SHIFT_TAUS * tau
+    while not stability.exceeds(*bands, sigma):
+        sigma *= SHIFT_GROWTH
+    return sigma
+
+
+def _lowest_dense(matrices, bands, n_modes, tau):
+    """The ``n_modes`` lowest eigenpairs of dense ``(K, M)``, shift-inverted.
+
+    With ``K - sigma M = L L^T`` (``sigma`` below every eigenvalue) the
+    lowest ``lambda`` are ``sigma + 1 / mu`` for the largest eigenvalues
+    ``mu`` of ``L^-1 M L^-T``: computed to round-off relative to the largest
+    ``mu``, i.e. accurate for the lowest modes even when ``M`` is badly
+    conditioned (a heavy point mass on a light beam), where the generalized
+    solver (Cholesky of ``M``) loses the lowest ones.
+    """
+    k, m = matrices
+    sigma = _shift_below(bands, tau)
+    low = sla.cholesky(k - sigma * m, lower=True)
+    c = sla.solve_triangular(low, sla.solve_triangular(low, m, lower=True).T, lower=True)
+    n = c.shape[0]
+    mu, y = sla.eigh(0.5 * (c + c.T), subset_by_index=(n - n_modes, n - 1))
+    phi = sla.solve_triangular(low.T, y, lower=False)
+    lam = sigma + 1.0 / mu
+    order = np.argsort(lam)
+    return lam[order], phi[:, order]
+
+
 def _lowest_sparse(model, ke, matrices, bands, n_modes, tau):
     """The ``n_modes`` lowest eigenpairs of ``(K, M)`` by shift-invert Lanczos.
 
@@ -121,10 +151,8 @@ def _lowest_sparse(model, ke, matrices, bands, n_modes, tau):
     below every eigenvalue (``K - sigma M`` positive definite), so the
     eigenvalues nearest it are the lowest.
     """
-    sigma = -SHIFT_TAUS * tau
-    while not stability.exceeds(*bands, sigma):
-        sigma *= SHIFT_GROWTH
-    shifted = assembly.reduced(model, ke - sigma * model.mass_elements)
+    sigma = _shift_below(bands, tau)
+    shifted = assembly.reduced(model, ke - sigma * system.mass_blocks(model))
     op = LinearOperator(matrices[0].shape, matvec=linear.factorize(model, shifted).solve,
                         dtype=float)
     lam, phi = eigsh(matrices[0], n_modes, M=matrices[1], sigma=sigma, which="LM", OPinv=op)

@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from .. import assembly, constraints, postprocess
+from .. import assembly, constraints, postprocess, system
 from ..loads import Loading, torque_stiffness
 from ..validation import count, finite_array, positive
 from . import linear, stability
@@ -114,12 +114,11 @@ class StaticResult:
 
 def _residual(model, loading, q, lam):
     ext = loading.gravity_force + loading.applied(q, loading.forces, loading.torques)
-    return model.reduce(assembly.internal_force(model, q) - lam * ext)
+    return model.reduce(system.internal_force(model, q) - lam * ext)
 
 
 def _tangent(model, loading, q, lam):
-    ke = assembly.element_kernels(model, q, 2)[2]
-    k = assembly.reduced_csr(model, ke)
+    k = assembly.reduced_csr(model, system.stiffness_blocks(model, q))
     blocks = torque_stiffness(model, q, loading.torques)
     if blocks:
         rows = np.concatenate([np.repeat(i, i.size) for i, _ in blocks])
@@ -196,7 +195,7 @@ def _initial_shift(model, mass, r) -> float:
     times ``REGULARISATION``: the first step turns a pinned pendulum by
     about a radian (and ``MAX_STEP`` limits it further).
     """
-    mass_factor = linear.factorize(model, assembly.reduced(model, model.mass_elements))
+    mass_factor = linear.factorize(model, assembly.reduced(model, system.mass_blocks(model)))
     acc = model.nodal(model.lift(mass_factor.solve(r)))[0]
     return REGULARISATION * float(np.max(np.abs(acc))) / model.length
 
@@ -207,7 +206,7 @@ def _singular_message(model, tangent, mass, err):
     n = stability.zero_modes(tangent, mass.csr, tau)
     what = "zero-stiffness modes" if n is None else f"{n} zero-stiffness modes"
     hint = (" (a curved beam3d reference has no out-of-plane bending stiffness: a cable "
-            "without torsion)" if model.element.dim == 3 and model.hot["curved"] else "")
+            "without torsion)" if model.element.dim == 3 and model.constants["curved"] else "")
     return f"the tangent is singular: the model has {what}{hint} ({err})"
 
 
@@ -263,9 +262,9 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     q = model.q0.copy() if q_start is None else _start(model, q_start, q_p)
     q[model.prescribed_dofs] = q_p[model.prescribed_dofs]
     ext = model.reduce(loading.gravity_force + loading.applied(q, loading.forces, loading.torques))
-    fscale = max(np.max(np.abs(ext)), model.EI / model.length**2)
-    mass = _Mass(assembly.reduced_csr(model, model.mass_elements).tocsc(),
-                 assembly.banded(model, model.mass_elements))
+    fscale = max(np.max(np.abs(ext)), model.force_scale)
+    mass = _Mass(assembly.reduced_csr(model, system.mass_blocks(model)).tocsc(),
+                 assembly.banded(model, system.mass_blocks(model)))
     lam, dlam, total, cuts, accepted = 0.0, 1.0 / n_increments, 0, 0, 0
     message = "converged"
     while lam < 1.0:
@@ -301,11 +300,11 @@ def _stable(model, loading, q, lam, mass) -> bool:
 def _reactions(model, loading, q, lam) -> tuple:
     """Support forces [N] and moments [N m] on the beam at ``q`` and load factor ``lam``."""
     ext = loading.gravity_force + loading.applied(q, loading.forces, loading.torques)
-    r = assembly.internal_force(model, q) - lam * ext
+    r = system.internal_force(model, q) - lam * ext
     return postprocess.reactions(model, r), postprocess.reaction_moments(model, q, r)
 
 
 def _start(model, q_start, q_p):
     """``q_p + T T^T (q_start - q_fixed)``: ``q_start`` on the supports at ``t``."""
     q = finite_array("q_start", q_start, model.n_dof)
-    return q_p + model.lift(model.reduce(q - model.q_fixed))
+    return q_p + model.lift(model.project(q))
