@@ -58,10 +58,11 @@ def fixed_components(kind, dim: int) -> tuple:
         return every, ()
     if kind == "clamped":
         return every, "direction"
-    return tuple(kind[0]), tuple(kind[1])
+    return tuple(tuple(part) for part in kind)
 
 
-def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
+def reduction(q0: np.ndarray, dim: int, supports: dict, order=None,
+              n_vectors: int = 2) -> tuple:
     """Build the support map.
 
     Parameters
@@ -78,6 +79,10 @@ def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
         ``0, 1, 2, ...``); a fill-reducing order keeps the reduced matrices
         banded for any node numbering (see
         :func:`ancf_model.assembly.fill_order`).
+    n_vectors : int
+        Nodal vectors per node, the position included (beams 2: ``r, r'``;
+        the 48-DOF plate 4).  A kind given as a tuple has one tuple of held
+        components per nodal vector (missing ones are free).
 
     Returns
     -------
@@ -89,14 +94,16 @@ def reduction(q0: np.ndarray, dim: int, supports: dict, order=None) -> tuple:
         Prescribed part of ``q``.
     """
     n_dof = q0.size
-    n_nodes = n_dof // (2 * dim)
+    n_nodes = n_dof // (n_vectors * dim)
     target = np.full(n_dof, -1)
     coef = np.zeros(n_dof)
     fixed = np.zeros(n_dof, dtype=bool)
     count = 0
     for node in range(n_nodes) if order is None else map(int, order):
         held = fixed_components(supports.get(node, "free"), dim)
-        for idx, comps in zip((position_dofs(node, dim), slope_dofs(node, dim)), held):
+        rows = n_vectors * dim * node + np.arange(n_vectors * dim).reshape(n_vectors, dim)
+        held = tuple(held) + ((),) * (n_vectors - len(held))
+        for idx, comps in zip(rows, held):
             if comps == "direction":
                 t0 = q0[idx] / np.sqrt(q0[idx] @ q0[idx])
                 target[idx], coef[idx] = count, t0

@@ -77,7 +77,8 @@ def _layout(mesh, q0, dim, supports, element_index, parts, ties) -> dict:
     pairs = np.concatenate((np.stack((parts.nodes, parts.others), axis=1)[parts.others >= 0],
                             np.array([t[:2] for t in ties], dtype=int).reshape(-1, 2)))
     order = None if chain else assembly.fill_order(mesh.connectivity, mesh.n_nodes, pairs)
-    target, coef, q_fixed = dofs.reduction(q0, dim, constraints.kinds(supports, dim), order)
+    target, coef, q_fixed = dofs.reduction(q0, dim, constraints.kinds(supports, dim), order,
+                                           n_vectors=mesh.vectors.shape[1] + 1)
     target, coef, q_fixed = tie(target, coef, q_fixed, ties, dim)
     prescribed, prescribed_dofs = constraints.prescribed_dofs(supports, dim)
     T = dofs.reduction_matrix(target, coef)
@@ -85,7 +86,8 @@ def _layout(mesh, q0, dim, supports, element_index, parts, ties) -> dict:
     selection = bool(np.all(coef[rows] == 1.0) and np.all(np.diff(target[rows]) == 1))
     contiguous = selection and rows.size and rows[-1] - rows[0] + 1 == rows.size
     dof_index = assembly.element_dofs(element_index, dim)
-    block_dofs = np.concatenate((dof_index, assembly.element_dofs(parts.index, dim)))
+    block_dofs = np.concatenate((dof_index, assembly.element_dofs(parts.index, dim))) \
+        if len(parts) else dof_index
     pattern = assembly.make_pattern(block_dofs, target, coef)
     norm2 = np.bincount(target[rows], weights=coef[rows] ** 2, minlength=pattern.n_red)
     for arr in (q_fixed, rows, dof_index, block_dofs, prescribed_dofs, norm2):
@@ -108,8 +110,8 @@ def _part_mass(parts, dim: int, width: int) -> np.ndarray:
 
 def _maps(element, tab, material, parts, dim, n_dof) -> dict:
     """Line-load map ``int S^T dx`` and gravity map ``int rho A S^T dx + sum m`` (n_dof, dim)."""
-    ints = element.line_integrals(tab)                         # (ne, 4)
-    rho_a = np.asarray(material["density"]) * np.asarray(material["area"])
+    ints = element.line_integrals(tab)                         # (ne, n_vectors_e)
+    rho_a = element.areal_density(material)
     dofs_e = assembly.element_dofs(tab["element_index"], dim)
     line, grav = np.zeros((n_dof, dim)), np.zeros((n_dof, dim))
     for axis in range(dim):  # load along `axis` acts on the DOFs of that axis
@@ -128,15 +130,14 @@ def assemble(element, strain, mesh, material: dict, supports: dict, parts, ties=
     q0 = mesh.coordinates()
     tab = element.tables(mesh)
     x = tab["G"] @ q0.reshape(-1, dim)[tab["element_index"]]
-    eps0, k0 = element.reference(x, strain, mesh.lengths)
+    eps0, k0 = element.reference(x, strain, mesh)
     _warn_if_curved_3d(dim, k0)
     lay = _layout(mesh, q0, dim, supports, tab["element_index"], parts, tuple(ties))
     const = element.constants(material, tab["w"], eps0, k0)
     me = element.mass(tab, const["rho_a_w"])
     blocks = np.concatenate((me, _part_mass(parts, dim, me.shape[1]))) if len(parts) else me
     maps = _maps(element, tab, material, parts, dim, q0.size)
-    lengths = mesh.lengths
-    ei = np.asarray(material["youngs_modulus"]) * np.asarray(material["second_moment"])
+    length = element.length_scale(mesh)
     material = {k: np.asarray(v, dtype=float).copy() for k, v in material.items()}
     for arr in (q0, eps0, k0, *material.values(), *maps.values(),
                 *(v for v in const.values() if isinstance(v, np.ndarray)),
@@ -146,6 +147,6 @@ def assemble(element, strain, mesh, material: dict, supports: dict, parts, ties=
                 supports=tuple(sorted(supports.items())), q0=q0, eps0=eps0, k0=k0,
                 constants=const, material=material, parts=parts, ties=tuple(ties),
                 mass_matrix=assembly.global_csr(blocks, lay["block_dofs"], q0.size),
-                mass_elements=blocks, length=float(np.sum(lengths)),
-                force_scale=float(np.max(ei)) / float(np.sum(lengths)) ** 2,
+                mass_elements=blocks, length=length,
+                force_scale=element.force_scale(material, length),
                 **maps, **lay, **tab)

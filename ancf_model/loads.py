@@ -145,7 +145,7 @@ class Loading:
     def force_part(self, forces: np.ndarray) -> np.ndarray:
         """Line load plus nodal forces (n_nodes, dim) as a generalized force."""
         out = self.line_force.copy()
-        out.reshape(self.model.n_nodes, 2, self.model.dim)[:, 0] += forces
+        out.reshape(self.model.n_nodes, -1, self.model.dim)[:, 0] += forces
         return out
 
     def applied(self, q: np.ndarray, forces: np.ndarray, torques: np.ndarray) -> np.ndarray:

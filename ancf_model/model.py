@@ -85,11 +85,6 @@ class Model:
 
     element: BeamElement
     strain: str
-    youngs_modulus: object
-    density: object
-    area: object
-    second_moment: object
-    damping: object
     mesh: BeamMesh
     supports: tuple
     attachments: tuple
@@ -130,6 +125,13 @@ class Model:
     chain: bool
     column_norms: object
     linear_solver: str
+    youngs_modulus: object = None
+    density: object = None
+    area: object = None
+    second_moment: object = None
+    damping: object = None
+    poisson_ratio: object = None
+    thickness: object = None
 
     dim = property(lambda self: self.element.dim, doc="Space dimension (2 or 3).")
     n_nodes = property(lambda self: self.mesh.n_nodes, doc="Number of nodes.")
@@ -153,6 +155,13 @@ class Model:
     def __repr__(self) -> str:
         """One line: element, strain, sizes, material [SI], supports and parts."""
         mat = self.material
+        if "area" not in mat:
+            return (f"Model({self.element.name}, {self.n_elements} elements, {self.n_nodes} "
+                    f"nodes, {self.n_dof} DOF ({self.n_red} free), "
+                    + ", ".join(f"{k}={_shown_range(v, u, '.4g')}" for (k, u), v in
+                                zip(self.element.material_names.items(),
+                                    (mat[k] for k in self.element.material_names)))
+                    + f", supports: {len(self.supports)} nodes)")
         extra = f", damping={_shown_range(mat['damping'], 's', '.3g')}" \
             if np.any(mat["damping"]) else ""
         shape = ", curved" if self.constants["curved"] else ""
@@ -201,9 +210,13 @@ class Model:
         return self.q_fixed + self.lift(z)
 
     def nodal(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Split ``q`` into positions and slopes, each (n_nodes, dim)."""
-        x = q.reshape(self.n_nodes, 2, self.dim)
-        return x[:, 0], x[:, 1]
+        """Split ``q`` into positions (n_nodes, dim) and the other nodal vectors.
+
+        Beams: the slopes (n_nodes, dim); plates: (n_nodes, n_vectors, dim).
+        """
+        nv = self.element.vectors_per_node
+        x = q.reshape(self.n_nodes, nv + 1, self.dim)
+        return x[:, 0], (x[:, 1] if nv == 1 else x[:, 1:])
 
 
 

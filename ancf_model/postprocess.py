@@ -82,6 +82,8 @@ def reaction_moments(model, q: np.ndarray, residual: np.ndarray) -> np.ndarray:
     carries none).  Clamps, driven clamps and :class:`ancf_model.Fixed`
     supports with slope components have moments.
     """
+    if model.element.vectors_per_node != 1:  # plates: no nodal moments (yet)
+        return np.zeros((model.n_nodes, 3))
     slope = model.nodal(q)[1]
     held = model.nodal(constrained_part(model, residual))[1]
     if model.dim == 2:

@@ -75,6 +75,10 @@ def dynamic_residual(model, nodal, v=None) -> np.ndarray:
     ``nodal`` as :func:`ancf_model.assembly.fused_force`; ``v`` the
     velocities, needed only when :func:`damped`.
     """
+    if not model.element.fused:  # the generic path: Q_int(q) + M a
+        d = model.dim
+        q, acc = nodal[:, :d].ravel(), nodal[:, d:].ravel()
+        return model.mass_matrix @ acc + internal_force(model, q, v)
     r = assembly.fused_force(model, nodal)
     q = None
     if v is not None and model.constants["damped"]:

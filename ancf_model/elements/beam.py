@@ -102,7 +102,23 @@ class BeamElement:
                     element_index=index, Db=np.stack((d1, d2), axis=2), S=d0,
                     w=w[None] * l[:, None])
 
-    def reference(self, x: np.ndarray, strain: str, lengths: np.ndarray) -> tuple:
+    #: whether :meth:`hot_stack` (the fused fast path) exists
+    fused = True
+
+    def length_scale(self, mesh) -> float:
+        """The beam's reference length [m] (sum of the element arc lengths)."""
+        return float(np.sum(mesh.lengths))
+
+    def force_scale(self, material: dict, length: float) -> float:
+        """A force [N] for the static solver's residual test: the largest ``EI / L^2``."""
+        ei = np.asarray(material["youngs_modulus"]) * np.asarray(material["second_moment"])
+        return float(np.max(ei)) / length**2
+
+    def areal_density(self, material: dict) -> np.ndarray:
+        """Mass per unit reference length ``rho A`` [kg/m] per element."""
+        return np.asarray(material["density"]) * np.asarray(material["area"])
+
+    def reference(self, x: np.ndarray, strain: str, mesh) -> tuple:
         """Reference strains ``eps0`` and curvatures ``k0``, each (ne, n).
 
         ``x = G @ e0`` of the reference; a curvature below ``1e-9 / l`` is
@@ -112,7 +128,7 @@ class BeamElement:
         n = self.n_gauss
         eps0 = axial_strain(x[:, :n], strain, 0)[0]
         k0 = self.bending.reference_curvature(x[:, :n], x[:, n:], strain)
-        k0 = np.where(np.abs(k0) * lengths[:, None] < 1e-9, 0.0, k0)
+        k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)
         return eps0, k0
 
     def constants(self, material: dict, w: np.ndarray, eps0: np.ndarray,

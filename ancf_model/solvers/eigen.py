@@ -105,7 +105,7 @@ def eigen_modes(model, n_modes: int = 4, about=None):
         lam, phi = _lowest_dense((k.toarray(), m.toarray()), (kb, mb), n_modes, tau)
     else:
         lam, phi = _lowest_sparse(model, ke, (k, m), (kb, mb), n_modes, tau)
-    full = (model.T @ phi).T.reshape(n_modes, model.n_nodes, 2, model.dim)[:, :, 0]
+    full = np.stack([model.nodal(column)[0] for column in (model.T @ phi).T])
     scale = np.max(np.abs(full.reshape(n_modes, -1)), axis=1)
     full = full / np.where(scale > 0, scale, 1.0)[:, None, None]
     neutral = np.abs(lam) <= NEUTRAL * tau  # rigid-body modes: round-off of a zero

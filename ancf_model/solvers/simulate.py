@@ -109,7 +109,7 @@ def _result(model, rec, success, message, wall, integ):
     q = np.array([r[1] for r in rec])
     v = np.array([r[2] for r in rec])
     en = {k: np.array([r[3][k] for r in rec]) for k in ("kinetic", "strain", "potential", "work")}
-    pos = q.reshape(len(rec), model.n_nodes, 2, model.dim)[:, :, 0]
+    pos = q.reshape(len(rec), model.n_nodes, -1, model.dim)[:, :, 0]
     total = en["kinetic"] + en["strain"] + en["potential"] - en["work"]
     stats = {"wall_time": wall, "n_steps": integ.n_steps, "n_newton": integ.n_newton,
              "n_factorizations": integ.n_factorizations, "n_rejected": integ.n_rejected}

@@ -1,0 +1,328 @@
+"""Thin Kirchhoff ANCF plates on rectangles: ``plate48`` and ``plate36``.
+
+``plate48``: 4 nodes x (r, r_x, r_y, r_xy), 48 DOF, bicubic Hermite
+(Bogner-Fox-Schmit parent), C1-conforming.  ``plate36``: 4 nodes x (r, r_x,
+r_y), 36 DOF, the 12-term basis {1, x, y, x^2, xy, y^2, x^3, x^2 y, x y^2,
+y^3, x^3 y, x y^3} (Adini-Clough-Melosh parent), non-conforming.  Both on a
+rectangle ``a x b`` with parameters ``xi = x / a``, ``eta = y / b`` in [0, 1].  The
+reference parameters are the Cartesian reference coordinates of a flat
+rectangle, so the reference metric is the identity (mapped references
+are not available yet).
+
+Kirchhoff strains (Dmitrochenko & Pogorelov 2003): membrane
+``C_ab = (r_a . r_b - A0_ab) / 2`` and bending ``K_ab = n . r_ab - B0_ab``
+with the unit normal ``n = r_x x r_y / |r_x x r_y|``, both measured from the
+reference.  Energy density per unit reference area
+``W = 1/2 (c^T D_m c + k^T D_b k)``, ``c = (C_xx, C_yy, 2 C_xy)``,
+``k = (K_xx, K_yy, 2 K_xy)``, ``D_m = E h / (1 - nu^2) [[1, nu, 0], [nu, 1, 0],
+[0, 0, (1 - nu) / 2]]`` and ``D_b = h^2 / 12 D_m``.  Gradient and Hessian are
+analytic (checked by complex step); 5 x 5 Gauss points per element.
+
+Kinematic quantities at a point: ``(r_x, r_y, r_xx, r_xy, r_yy)``, 15 numbers.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..quadrature import gauss_unit
+
+#: Gauss points per direction
+N_GAUSS_1D = 5
+#: corner order (counter-clockwise from (0, 0)) as (i, j) in {0, 1}^2
+CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
+
+
+def _hermite_1d(x, h, derivative):
+    """1D cubic Hermite (value, slope) pairs at both ends: (n, 4) [H0a, H1a, H0b, H1b]."""
+    if derivative == 0:
+        cols = (1 - 3 * x**2 + 2 * x**3, h * (x - 2 * x**2 + x**3), 3 * x**2 - 2 * x**3,
+                h * (x**3 - x**2))
+    elif derivative == 1:
+        cols = ((-6 * x + 6 * x**2) / h, 1 - 4 * x + 3 * x**2, (6 * x - 6 * x**2) / h,
+                3 * x**2 - 2 * x)
+    else:
+        cols = ((-6 + 12 * x) / h**2, (-4 + 6 * x) / h, (6 - 12 * x) / h**2, (6 * x - 2) / h)
+    return np.stack(np.broadcast_arrays(*cols), axis=-1)
+
+
+def shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
+    """Bicubic Hermite functions (or derivatives d^dx/dx^dx d^dy/dy^dy), (n_points, 16).
+
+    Column ``4 k + v`` belongs to corner ``k`` (:data:`CORNERS`) and nodal vector
+    ``v`` in (r, r_x, r_y, r_xy).
+    """
+    fx, fy = _hermite_1d(np.asarray(xi), a, dx), _hermite_1d(np.asarray(eta), b, dy)
+    cols = []
+    for i, j in CORNERS:
+        vx, sx = fx[:, 2 * i], fx[:, 2 * i + 1]
+        vy, sy = fy[:, 2 * j], fy[:, 2 * j + 1]
+        cols += [vx * vy, sx * vy, vx * sy, sx * sy]
+    return np.stack(cols, axis=-1)
+
+
+#: exponents (p, q) of the 12-term ACM basis x^p y^q
+ACM_TERMS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3),
+             (3, 1), (1, 3))
+
+
+def _monomials(xi, eta, dx: int, dy: int) -> np.ndarray:
+    """``d^dx/dxi d^dy/deta`` of the ACM monomials xi^p eta^q, (n_points, 12)."""
+    cols = []
+    for p, q in ACM_TERMS:
+        if p < dx or q < dy:
+            cols.append(np.zeros_like(xi, dtype=float))
+            continue
+        c = np.prod(np.arange(p - dx + 1, p + 1)) * np.prod(np.arange(q - dy + 1, q + 1))
+        cols.append(c * xi ** (p - dx) * eta ** (q - dy))
+    return np.stack(cols, axis=-1)
+
+
+def acm_shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
+    """ACM functions (or derivatives in x, y) for nodal (r, r_x, r_y), (n_points, 12).
+
+    The coefficients solve the 12 x 12 interpolation conditions at the corners
+    (:data:`CORNERS`), column ``3 k + v`` for corner ``k`` and vector ``v``.
+    """
+    rows = []
+    for i, j in CORNERS:
+        x, y = np.array([float(i)]), np.array([float(j)])
+        rows += [_monomials(x, y, 0, 0)[0], _monomials(x, y, 1, 0)[0] / a,
+                 _monomials(x, y, 0, 1)[0] / b]
+    coef = np.linalg.inv(np.array(rows))                 # monomials -> nodal functions
+    values = _monomials(np.asarray(xi, float), np.asarray(eta, float), dx, dy)
+    return (values / (a ** dx * b ** dy)) @ coef
+
+
+def bfs_shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
+    """Bicubic Hermite functions for nodal (r, r_x, r_y, r_xy), (n_points, 16)."""
+    return shape_functions(xi, eta, a, b, dx, dy)
+
+
+def _cross(u, v):
+    return np.stack((u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1],
+                     u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
+                     u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]), axis=-1)
+
+
+def _skew(v):
+    """``[v]x`` with ``[v]x u = v x u``, (..., 3, 3)."""
+    z = np.zeros(v.shape[:-1], dtype=v.dtype)
+    return np.stack((np.stack((z, -v[..., 2], v[..., 1]), -1),
+                     np.stack((v[..., 2], z, -v[..., 0]), -1),
+                     np.stack((-v[..., 1], v[..., 0], z), -1)), -2)
+
+
+def membrane(x):
+    """``c = (C_xx, C_yy, 2 C_xy)`` without the reference, its gradient (3, 15) and
+    constant Hessian (3, 15, 15) with respect to the 15 quantities."""
+    a1, a2 = x[..., 0, :], x[..., 1, :]
+    c = 0.5 * np.stack((np.sum(a1 * a1, -1), np.sum(a2 * a2, -1), 2.0 * np.sum(a1 * a2, -1)),
+                       axis=-1)
+    grad = np.zeros(x.shape[:-2] + (3, 15), dtype=x.dtype)
+    grad[..., 0, 0:3] = a1
+    grad[..., 1, 3:6] = a2
+    grad[..., 2, 0:3] = a2
+    grad[..., 2, 3:6] = a1
+    hess = np.zeros((3, 15, 15))
+    eye = np.eye(3)
+    hess[0, 0:3, 0:3] = eye
+    hess[1, 3:6, 3:6] = eye
+    hess[2, 0:3, 3:6] = eye
+    hess[2, 3:6, 0:3] = eye
+    return c, grad, hess
+
+
+def bending(x, order: int):
+    """``k = (n.r_xx, n.r_yy, 2 n.r_xy)`` without the reference and derivatives.
+
+    Returns ``k`` (..., 3), for ``order >= 1`` the gradient (..., 3, 15), for
+    ``order >= 2`` the Hessian (..., 3, 15, 15).
+    """
+    a1, a2 = x[..., 0, :], x[..., 1, :]
+    bs = (x[..., 2, :], x[..., 4, :], 2.0 * x[..., 3, :])       # r_xx, r_yy, 2 r_xy
+    slots = (slice(6, 9), slice(12, 15), slice(9, 12))
+    factors = (1.0, 1.0, 2.0)
+    m = _cross(a1, a2)
+    norm = np.sqrt(np.sum(m * m, -1))
+    n = m / norm[..., None]
+    k = np.stack([np.sum(n * b, -1) for b in bs], axis=-1)
+    if order == 0:
+        return (k,)
+    eye = np.eye(3)
+    proj = (eye - n[..., :, None] * n[..., None, :]) / norm[..., None, None]  # dn/dm
+    j1, j2 = -_skew(a2), _skew(a1)                                           # dm/da1, dm/da2
+    grad = np.zeros(x.shape[:-2] + (3, 15), dtype=x.dtype)
+    gs = []
+    for i, (b, s, f) in enumerate(zip(bs, slots, factors)):
+        g = np.einsum("...ij,...j->...i", proj, b)                             # dK/dm
+        gs.append(g)
+        grad[..., i, 0:3] = np.einsum("...ji,...j->...i", j1, g)
+        grad[..., i, 3:6] = np.einsum("...ji,...j->...i", j2, g)
+        grad[..., i, s] = f * n
+    if order == 1:
+        return k, grad
+    hess = np.zeros(x.shape[:-2] + (3, 15, 15), dtype=x.dtype)
+    js = (j1, j2)
+    nb = norm[..., None, None] ** 2
+    for i, (b, s, f, g) in enumerate(zip(bs, slots, factors, gs)):
+        nbd = np.sum(n * b, -1)[..., None, None]
+        outer = n[..., :, None] * b[..., None, :]
+        hm = (-outer - np.swapaxes(outer, -1, -2) - nbd * eye
+              + 3.0 * nbd * n[..., :, None] * n[..., None, :]) / nb              # d2K/dm2
+        for p in range(2):
+            for q in range(2):
+                block = np.einsum("...ki,...kl,...lj->...ij", js[p], hm, js[q])
+                hess[..., i, 3 * p:3 * p + 3, 3 * q:3 * q + 3] = block
+        cross = _skew(g)                        # sum_k g_k d2 m_k / da1 da2 = -[g]x
+        hess[..., i, 0:3, 3:6] -= cross
+        hess[..., i, 3:6, 0:3] -= np.swapaxes(cross, -1, -2)
+        for p in range(2):
+            dn_da = f * np.einsum("...ij,...jk->...ik", proj, js[p])           # d(f n)/da_p
+            hess[..., i, s, 3 * p:3 * p + 3] = dn_da
+            hess[..., i, 3 * p:3 * p + 3, s] = np.swapaxes(dn_da, -1, -2)
+    return k, grad, hess
+
+
+def elasticity(youngs_modulus, poisson_ratio) -> np.ndarray:
+    """Plane-stress matrices ``E / (1 - nu^2) [[1, nu, 0], [nu, 1, 0], [0, 0, (1 - nu)/2]]``
+    per element, (ne, 3, 3) [Pa]."""
+    e, nu = np.asarray(youngs_modulus, float), np.asarray(poisson_ratio, float)
+    base = np.zeros(e.shape + (3, 3))
+    base[..., 0, 0] = base[..., 1, 1] = 1.0
+    base[..., 0, 1] = base[..., 1, 0] = nu
+    base[..., 2, 2] = 0.5 * (1.0 - nu)
+    return (e / (1.0 - nu * nu))[..., None, None] * base
+
+
+@dataclass(frozen=True)
+class PlateElement:
+    """A rectangular Kirchhoff plate element (see the module docstring).
+
+    Attributes
+    ----------
+    name : str
+        ``"plate48"`` or ``"plate36"``.
+    vectors_per_node : int
+        Nodal vectors besides the position: 3 (r_x, r_y, r_xy) or 2 (r_x, r_y).
+    shapes : callable
+        ``shapes(xi, eta, a, b, dx, dy)`` -> (n_points, 4 (1 + vectors_per_node)).
+    """
+
+    name: str = "plate48"
+    vectors_per_node: int = 3
+    shapes: object = field(default=bfs_shape_functions, repr=False, compare=False)
+    dim = 3
+    parametric_dim = 2
+    nodes_per_element = 4
+    n_gauss = N_GAUSS_1D ** 2
+    material_names = {"youngs_modulus": "Pa", "poisson_ratio": "1", "thickness": "m",
+                      "density": "kg/m^3", "damping": "s"}
+
+    @property
+    def element_dofs(self) -> int:
+        """DOFs per element: 4 nodes x (1 + vectors_per_node) x 3."""
+        return 12 * (1 + self.vectors_per_node)
+
+    def quadrature(self):
+        """Tensor Gauss points (n, 2) in [0, 1]^2 and weights (n,) summing to 1."""
+        x, w = gauss_unit(N_GAUSS_1D)
+        xi, eta = np.meshgrid(x, x, indexing="ij")
+        return np.stack((xi.ravel(), eta.ravel()), axis=1), np.outer(w, w).ravel()
+
+    def tables(self, mesh) -> dict:
+        """``G`` (ne, 5 n, 16) to (r_x, r_y, r_xx, r_xy, r_yy), ``Db`` (ne, n, 5, 16),
+        ``S`` (ne, n, 16), ``w`` (ne, n) [m^2] and ``element_index`` (ne, 16)."""
+        pts, w = self.quadrature()
+        a, b = mesh.sizes[:, 0], mesh.sizes[:, 1]
+        derivs = ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2))
+        per = []
+        for ae, be in zip(a, b):
+            per.append([self.shapes(pts[:, 0], pts[:, 1], ae, be, *d) for d in derivs]
+                       + [self.shapes(pts[:, 0], pts[:, 1], ae, be, 0, 0)])
+        arr = np.array(per)                                  # (ne, 6, n, n_shapes)
+        nv, m = self.vectors_per_node + 1, arr.shape[-1]
+        db = np.ascontiguousarray(np.swapaxes(arr[:, :5], 1, 2))   # (ne, n, 5, n_shapes)
+        G = np.ascontiguousarray(arr[:, :5].reshape(len(a), -1, m))
+        index = (nv * mesh.connectivity[:, :, None] + np.arange(nv)).reshape(-1, m)
+        return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)), Db=db, S=arr[:, 5],
+                    w=w[None] * (a * b)[:, None], element_index=index, G_dyn=None,
+                    G_dyn_t=None)
+
+    def _quantities(self, x):
+        ne = x.shape[0]
+        return np.swapaxes(x.reshape(ne, 5, -1, 3), 1, 2)   # (ne, n, 5, 3)
+
+    #: no fused fast path: dynamics uses the generic kernels plus ``M a``
+    fused = False
+
+    def length_scale(self, mesh) -> float:
+        """Diagonal of the reference bounding box [m]."""
+        span = np.ptp(mesh.positions, axis=0)
+        return float(np.sqrt(span @ span))
+
+    def force_scale(self, material: dict, length: float) -> float:
+        """A force [N] for the static residual test: the largest ``D / L``."""
+        e, nu, h = (np.asarray(material[k], float)
+                    for k in ("youngs_modulus", "poisson_ratio", "thickness"))
+        return float(np.max(e * h**3 / (12.0 * (1.0 - nu * nu)))) / length
+
+    def areal_density(self, material: dict) -> np.ndarray:
+        """Mass per unit reference area ``rho h`` [kg/m^2] per element."""
+        return np.asarray(material["density"]) * np.asarray(material["thickness"])
+
+    def reference(self, x, strain, mesh):
+        """Reference ``c0`` and ``k0`` (ne, n, 3)."""
+        y = self._quantities(x)
+        return membrane(y)[0], bending(y, 0)[0]
+
+    def constants(self, material, w, eps0, k0) -> dict:
+        h = np.asarray(material["thickness"], float)
+        dm = elasticity(material["youngs_modulus"], material["poisson_ratio"]) \
+            * h[:, None, None]
+        return dict(dm_w=dm[:, None] * w[..., None, None],
+                    db_w=(dm * (h * h / 12.0)[:, None, None])[:, None] * w[..., None, None],
+                    rho_a_w=(np.asarray(material["density"]) * h)[:, None] * w,
+                    mu=np.asarray(material["damping"], float), curved=bool(np.any(k0 != 0.0)),
+                    damped=bool(np.any(np.asarray(material["damping"]) > 0.0)))
+
+    def energy(self, model, x, order: int = 1):
+        """Energies (ne,), stack (ne, 5 n, 3) and point Hessians (ne, n, 15, 15)."""
+        y = self._quantities(x)
+        c = model.constants
+        cm, gm, hm = membrane(y)
+        kb = bending(y, order)
+        dc, dk = cm - model.eps0, kb[0] - model.k0
+        sc = np.einsum("enij,enj->eni", c["dm_w"], dc)
+        sk = np.einsum("enij,enj->eni", c["db_w"], dk)
+        energy = 0.5 * np.sum(np.sum(sc * dc, -1) + np.sum(sk * dk, -1), axis=1)
+        if order == 0:
+            return (energy,)
+        grad = np.einsum("eni,enix->enx", sc, gm) + np.einsum("eni,enix->enx", sk, kb[1])
+        ne, n = grad.shape[:2]
+        stack = np.swapaxes(grad.reshape(ne, n, 5, 3), 1, 2).reshape(ne, 5 * n, 3)
+        if order == 1:
+            return energy, stack
+        h = (np.einsum("enix,enij,enjy->enxy", gm, c["dm_w"], gm)
+             + np.einsum("eni,ixy->enxy", sc, hm)
+             + np.einsum("enix,enij,enjy->enxy", kb[1], c["db_w"], kb[1])
+             + np.einsum("eni,enixy->enxy", sk, kb[2]))
+        return energy, stack, h
+
+    def damping(self, model, x, xv, matrix=False):
+        raise NotImplementedError("plate damping is not available yet")
+
+    def hot_stack(self, model, x):
+        """No fused fast path: the generic energy plus the quadrature mass term."""
+        raise NotImplementedError
+
+    def mass(self, tables, rho_a_w):
+        s = tables["S"]
+        me = np.einsum("eg,egi,egj->eij", rho_a_w, s, s)
+        me = 0.5 * (me + np.swapaxes(me, 1, 2))
+        ne = me.shape[0]
+        n = self.element_dofs
+        return np.einsum("eij,xy->eixjy", me, np.eye(3)).reshape(ne, n, n)
+
+    def line_integrals(self, tables):
+        """``int S_i dA`` (ne, 16): a load per unit area -> nodal vectors."""
+        return np.einsum("eg,egi->ei", tables["w"], tables["S"])

@@ -1,0 +1,174 @@
+"""Kirchhoff plates: ``am.rectangular_plate("plate48" | "plate36", ...)``.
+
+References: complex-step derivatives of the energy and of the internal
+forces (the analytic gradient and tangent), rigid-motion invariance, mass
+and gravity sums, Timoshenko's linear plate deflections and the square
+plate's frequencies (tests/data/kirchhoff_plates.csv), energy conservation
+of a swinging plate.
+"""
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ancf_model as am
+from ancf_model import assembly
+
+E, NU, H, RHO = 2.1e11, 0.3, 0.01, 7800.0
+D = E * H**3 / (12 * (1 - NU**2))
+EDGES = ("left", "right", "bottom", "top")
+
+
+def reference():
+    path = Path(__file__).parent / "data" / "kirchhoff_plates.csv"
+    rows = [r for r in csv.reader(line for line in path.open() if not line.startswith("#"))]
+    return {(q, case): float(v) for q, case, v in rows}
+
+
+def square(n, supports=None, element="plate48", **kw):
+    return am.rectangular_plate(element, length=1.0, width=1.0, thickness=H, nx=n, ny=n,
+                                youngs_modulus=E, poisson_ratio=NU, density=RHO,
+                                supports=supports, **kw)
+
+
+def deformed(model, seed=0, size=0.05):
+    rng = np.random.default_rng(seed)
+    return model.q0 + size * rng.standard_normal(model.n_dof)
+
+
+@pytest.mark.parametrize("element", ["plate48", "plate36"])
+def test_energy_gradient_and_tangent_match_complex_step(element):
+    model = am.rectangular_plate(element, length=0.6, width=0.3, thickness=0.02, nx=2, ny=2,
+                                 youngs_modulus=1e7, poisson_ratio=0.3, density=1000.0)
+    q = deformed(model)
+    _, fe, ke = assembly.element_kernels(model, q, 2)
+    f = assembly.scatter(model, fe)
+    k = assembly.full_csr(model, ke).toarray()
+    h = 1e-30
+    for j in np.random.default_rng(1).choice(model.n_dof, 12, replace=False):
+        dq = np.zeros(model.n_dof, dtype=complex)
+        dq[j] = 1j * h
+        energy = np.sum(assembly.element_kernels(model, q + dq, 0)[0])
+        force = assembly.scatter(model, assembly.element_kernels(model, q + dq, 1)[1])
+        # complex step: exact to round-off (no subtraction), relative 1e-12 of the scale
+        assert energy.imag / h == pytest.approx(f[j], rel=1e-10, abs=1e-10 * np.abs(f).max())
+        np.testing.assert_allclose(force.imag / h, k[:, j], rtol=0,
+                                   atol=1e-10 * np.abs(k).max())
+    np.testing.assert_allclose(k, k.T, rtol=0, atol=1e-12 * np.abs(k).max())  # symmetric
+
+
+@pytest.mark.parametrize("element", ["plate48", "plate36"])
+def test_rigid_motion_gives_no_strain_and_no_force(element):
+    model = square(2, element=element)
+    c, s = np.cos(0.7), np.sin(0.7)
+    rot = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]) @ np.array([[c, -s, 0], [s, c, 0],
+                                                                     [0, 0, 1]])
+    rows = model.q0.reshape(model.n_nodes, -1, 3) @ rot.T
+    rows[:, 0] += (0.3, -2.0, 5.0)
+    q = rows.ravel()
+    energy, fe = assembly.element_kernels(model, q, 1)
+    # U is a difference of O(E h) terms: round-off 1e-16 of E h * area = 2e9 J
+    assert abs(np.sum(energy)) < 1e-6
+    assert np.abs(assembly.scatter(model, fe)).max() < 1e-4  # round-off of forces ~ E h 1e-16
+
+
+@pytest.mark.parametrize("element", ["plate48", "plate36"])
+def test_mass_and_gravity_sum_to_the_plate(element):
+    model = am.rectangular_plate(element, length=0.6, width=0.3, thickness=0.01, nx=3, ny=2,
+                                 youngs_modulus=1e5, poisson_ratio=0.3, density=7810.0)
+    mass = 0.6 * 0.3 * 0.01 * 7810.0
+    u = np.zeros(model.n_dof)
+    u.reshape(model.n_nodes, -1, 3)[:, 0, 2] = 1.0  # rigid translation along z
+    assert u @ (model.mass_matrix @ u) == pytest.approx(mass, rel=1e-13)  # exact quadrature
+    g = model.gravity_force((0.0, 0.0, -9.81)).reshape(model.n_nodes, -1, 3)
+    assert np.sum(g[:, 0, 2]) == pytest.approx(-9.81 * mass, rel=1e-13)
+    assert model.mass == pytest.approx(mass, rel=1e-13)
+
+
+@pytest.mark.parametrize("case", ["simply-supported", "clamped"])
+def test_linear_deflections_match_timoshenko(case):
+    """8 x 8 elements, a 1 kN/m^2 pressure and a 1 kN central load (w/h ~ 0.02: linear)."""
+    ref = reference()
+    model = square(8, {e: case for e in EDGES})
+    centre = 4 * 9 + 4
+    st = am.solve_static(model, distributed=(0.0, 0.0, -1000.0))
+    assert st.success, st.message
+    w = -st.positions[centre, 2] * D / 1000.0
+    # Timoshenko's coefficients are rounded to 3 figures (0.5 e-5); measured 0.06 % and
+    # 0.4 % off; the issue's bar is 1 %
+    assert w == pytest.approx(ref[("w_pressure", case)], rel=1e-2)
+    st = am.solve_static(model, forces={centre: (0.0, 0.0, -1000.0)})
+    assert st.success, st.message
+    w = -st.positions[centre, 2] * D / 1000.0
+    # a point load converges slower (the Kirchhoff solution's log singularity in the
+    # moments): measured 0.6 % (SS) and 0.4 % (clamped) low at 8 x 8
+    assert w == pytest.approx(ref[("w_point", case)], rel=1e-2)
+    assert np.sum(st.reactions[:, 2]) == pytest.approx(1000.0, rel=1e-8)  # equilibrium
+
+
+@pytest.mark.parametrize("case, tol", [("simply-supported", 1e-2), ("clamped", 1.5e-2)])
+def test_plate36_converges_at_second_order_to_timoshenko(case, tol):
+    """The non-conforming ACM rectangle converges from the flexible side, O(h^2)."""
+    ref = reference()[("w_pressure", case)]
+    w = []
+    for n in (4, 8, 16):
+        st = am.solve_static(square(n, {e: case for e in EDGES}, element="plate36"),
+                             distributed=(0.0, 0.0, -1000.0))
+        assert st.success, st.message
+        w.append(-st.positions[(n // 2) * (n + 1) + n // 2, 2] * D / 1000.0)
+    # 16 x 16: measured 0.4 % (SS) and 1.2 % (clamped) above the 3-figure table values,
+    # which are themselves rounded (clamped: 0.00126 for 0.0012653, 0.4 % low)
+    assert w[-1] == pytest.approx(ref, rel=tol)
+    assert w[0] > w[1] > w[2] > 0.995 * ref  # monotone, from above
+    rate = np.log2((w[0] - w[1]) / (w[1] - w[2]))
+    # successive differences shrink by 2^2 for an O(h^2) element
+    assert 1.7 < rate < 2.3, (rate, w)
+
+
+@pytest.mark.parametrize("case, supports, modes", [
+    ("simply-supported", {e: "simply-supported" for e in EDGES}, (1, 2, 4)),
+    ("clamped", {e: "clamped" for e in EDGES}, (1, 2, 4)),
+    ("cantilever", {"left": "clamped"}, (1, 2, 3)),
+])
+def test_square_plate_frequencies(case, supports, modes):
+    ref = reference()
+    lam = am.natural_frequencies(square(8, supports), max(modes)) * np.sqrt(RHO * H / D)
+    for mode in modes:
+        # 8 x 8 bicubic elements: measured within 0.08 % (SSSS 4th mode 0.013 %, CCCC 4th
+        # 0.08 %); the issue's bar is 1 %
+        assert lam[mode - 1] == pytest.approx(ref[(f"lambda_{mode}", case)], rel=1e-2)
+
+
+def test_swinging_plate_conserves_energy():
+    """A soft plate hanging from a pinned corner swings and bends under gravity."""
+    model = am.rectangular_plate("plate48", length=0.6, width=0.3, thickness=0.01, nx=2, ny=2,
+                                 youngs_modulus=1e6, poisson_ratio=0.3, density=7810.0,
+                                 supports={0: "pinned"})
+    integ = am.GeneralizedAlpha(model, h_max=2e-3, gravity=(0.0, 0.0, -9.81))
+    e0, worst, peak = sum(integ.energies().values()), 0.0, 0.0
+    for k in range(1, 6):
+        assert integ.step_to(0.04 * k), integ.message
+        e = integ.energies()
+        peak = max(peak, e["kinetic"])
+        worst = max(worst, abs(e["kinetic"] + e["strain"] + e["potential"] - e["work"] - e0))
+    assert peak > 0.1  # it falls: kinetic energy of order m g z
+    # rho_inf = 1: energy error O(h^2) of the nonlinear forces; measured below 1e-3 of peak
+    assert worst < 3e-3 * peak
+
+
+@pytest.mark.parametrize("kw, word", [
+    (dict(ny=3), "ny must be even"),
+    (dict(poisson_ratio=0.5), "poisson_ratio"),
+    (dict(thickness=0.0), "thickness"),
+    (dict(damping=0.1), "damping"),
+    (dict(supports={"front": "clamped"}), "edge"),
+    (dict(supports={"left": "pinned"}), "support of edge"),
+    (dict(supports={3: "simply-supported"}), "support at node"),
+])
+def test_bad_plate_input_is_refused(kw, word):
+    args = dict(length=1.0, width=1.0, thickness=0.01, nx=2, ny=2, youngs_modulus=E,
+                poisson_ratio=NU, density=RHO)
+    args.update(kw)
+    with pytest.raises(ValueError, match=word):
+        am.rectangular_plate("plate48", **args)
