@@ -16,7 +16,7 @@ from .loads import Loading
 from .mesh import BeamMesh, Mesh
 from .attachments import PointMass, Spring
 from .join import join
-from .plates import rectangular_plate
+from .plates import mapped_plate, rectangular_plate
 from .model import CurvedReferenceWarning, Model, beam_from_nodes, build_model, straight_beam
 from .postprocess import state_energies
 from .solvers.dynamics import GeneralizedAlpha
@@ -27,7 +27,7 @@ from .state import State
 
 __all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "Fixed", "GeneralizedAlpha",
            "Loading", "Mesh", "Model", "PointMass", "Prescribed", "SimulationResult", "Spring",
-           "State", "StaticResult", "beam_from_nodes", "build_model", "eigen_modes", "join",
+           "State", "StaticResult", "beam_from_nodes", "build_model", "eigen_modes", "join", "mapped_plate",
            "natural_frequencies", "rectangular_plate", "simulate", "solve_static", "state_energies",
            "straight_beam"]
 __version__ = "0.1.0"

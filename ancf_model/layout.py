@@ -31,8 +31,8 @@ class CurvedReferenceWarning(UserWarning):
     """
 
 
-def _warn_if_curved_3d(dim: int, k0: np.ndarray) -> None:
-    if dim == 3 and np.any(k0 != 0.0):
+def _warn_if_curved_3d(element, k0: np.ndarray) -> None:
+    if element.name == "beam3d" and np.any(k0 != 0.0):
         warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
                       "(a cable without torsion: two zero-stiffness modes per element); "
                       "static solves may find out-of-plane instabilities, and loads out "
@@ -131,7 +131,7 @@ def assemble(element, strain, mesh, material: dict, supports: dict, parts, ties=
     tab = element.tables(mesh)
     x = tab["G"] @ q0.reshape(-1, dim)[tab["element_index"]]
     eps0, k0 = element.reference(x, strain, mesh)
-    _warn_if_curved_3d(dim, k0)
+    _warn_if_curved_3d(element, k0)
     lay = _layout(mesh, q0, dim, supports, tab["element_index"], parts, tuple(ties))
     const = element.constants(material, tab["w"], eps0, k0)
     me = element.mass(tab, const["rho_a_w"])

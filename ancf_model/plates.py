@@ -58,6 +58,52 @@ def rectangle_mesh(length, width, nx, ny, origin, n_vectors: int = 3) -> PlateMe
     return PlateMesh(pos, vectors, conn, sets, sizes)
 
 
+#: step of the central difference for r_uv, relative to the parameter range
+MIXED_STEP = 1e-4
+#: complex-step size for r_u and r_v (exact to round-off for analytic surfaces)
+COMPLEX_STEP = 1e-30
+
+
+def _surface(surface, u, v) -> np.ndarray:
+    """``surface(u, v)`` as a checked (..., 3) array (real or complex)."""
+    try:
+        out = np.asarray(surface(u, v))
+    except (TypeError, ValueError, ArithmeticError) as err:
+        raise ValueError(f"surface(u, v) failed: {type(err).__name__}: {err}") from None
+    if out.shape != np.shape(u) + (3,):
+        raise ValueError(f"surface(u, v) must return shape {np.shape(u) + (3,)} for u of "
+                         f"shape {np.shape(u)}, got {out.shape}")
+    return out
+
+
+def _tangents(surface, u, v, du):
+    """``r_u``, ``r_v`` by complex step and ``r_uv`` by central differences of ``r_v``."""
+    h = COMPLEX_STEP
+    r_u = _surface(surface, u + 1j * h, v + 0j).imag / h
+    r_v = _surface(surface, u + 0j, v + 1j * h).imag / h
+    d = MIXED_STEP * du
+    r_uv = (_surface(surface, u + d + 0j, v + 1j * h).imag
+            - _surface(surface, u - d + 0j, v + 1j * h).imag) / (2 * d * h)
+    return r_u, r_v, r_uv
+
+
+def surface_mesh(surface, u, v, nu, nv, n_vectors: int) -> PlateMesh:
+    """A mesh of the parameter rectangle ``u x v`` mapped by ``surface`` (node sets as
+    :func:`rectangle_mesh`; nodes on opposite edges are never merged)."""
+    (u0, u1), (v0, v1) = u, v
+    base = rectangle_mesh(u1 - u0, v1 - v0, nu, nv, np.array([u0, v0, 0.0]), n_vectors)
+    uu, vv = base.positions[:, 0], base.positions[:, 1]
+    pos = _surface(surface, uu, vv).real.astype(float)
+    r_u, r_v, r_uv = _tangents(surface, uu, vv, u1 - u0)
+    vectors = np.stack((r_u, r_v, r_uv)[:n_vectors], axis=1)
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vectors))):
+        raise ValueError("surface(u, v) must be finite, and analytic (it is differentiated "
+                         "by complex step) on the parameter rectangle")
+    if np.any(np.sum(np.cross(r_u, r_v) ** 2, axis=1) == 0.0):
+        raise ValueError("surface(u, v) is degenerate (r_u x r_v = 0) at a node")
+    return PlateMesh(pos, vectors, base.connectivity, base.node_sets, base.sizes)
+
+
 def _edge_held(edge: str, kind: str) -> tuple:
     """Held components per nodal vector (r, r_x, r_y, r_xy) of an edge support."""
     if kind == "free":
@@ -70,15 +116,34 @@ def _edge_held(edge: str, kind: str) -> tuple:
     return (_ALL,) * 4
 
 
+def _edge(key: str) -> str:
+    if key not in ("left", "right", "bottom", "top"):
+        raise ValueError(f"support edge must be 'left', 'right', 'bottom' or 'top', "
+                         f"got {key!r}")
+    return key
+
+
+def _held(kind: tuple, n_vectors: int) -> tuple:
+    """A support given as held components per nodal vector, checked."""
+    if len(kind) > n_vectors or not all(isinstance(p, tuple) and all(c in _ALL for c in p)
+                                        for p in kind):
+        raise ValueError(f"a support given as components must be up to {n_vectors} tuples "
+                         f"(one per nodal vector r, r_x, r_y(, r_xy)) of axes in (0, 1, 2), "
+                         f"got {kind!r}")
+    return tuple(kind) + ((),) * (n_vectors - len(kind))
+
+
 def parse_supports(supports, mesh, n_vectors: int = 4) -> dict:
     """``node -> held components per nodal vector`` (see the module docstring)."""
     out = {}
     items = sorted(dict(supports or {}).items(), key=lambda kv: not isinstance(kv[0], str))
     for key, kind in items:
-        if isinstance(key, str):
-            if key not in ("left", "right", "bottom", "top"):
-                raise ValueError(f"support edge must be 'left', 'right', 'bottom' or 'top', "
-                                 f"got {key!r}")
+        if isinstance(kind, tuple):   # held components per nodal vector, e.g. symmetry
+            held = _held(kind, n_vectors)
+            nodes = mesh.node_sets[_edge(key)] if isinstance(key, str) \
+                else [one_node(key, mesh, "support node")]
+        elif isinstance(key, str):
+            _edge(key)
             if kind not in EDGE_KINDS:
                 raise ValueError(f"support of edge {key!r} must be one of {EDGE_KINDS}, "
                                  f"got {kind!r}")
@@ -94,6 +159,69 @@ def parse_supports(supports, mesh, n_vectors: int = 4) -> dict:
             old = out.get(node, ((),) * n_vectors)
             out[node] = tuple(tuple(sorted(set(o) | set(h))) for o, h in zip(old, held))
     return out
+
+
+def mapped_plate(element: str, surface, *, u, v, nu, nv, thickness, youngs_modulus,
+                 poisson_ratio, density, supports=None, damping=0.0) -> "model_mod.Model":
+    """A plate whose stress-free reference is the surface ``surface(u, v)``.
+
+    Parameters
+    ----------
+    element : {"plate48", "plate36"}
+    surface : callable
+        ``surface(u, v)`` -> points (..., 3) [m], broadcasting over arrays.  It is
+        differentiated by complex step (``r_u``, ``r_v``; give an analytic
+        function of complex arguments, e.g. numpy's) and ``r_uv`` by central
+        differences of the complex-step ``r_v`` in ``u`` (step
+        ``MIXED_STEP`` times the ``u`` range; error ~ 1e-8 relative).
+    u, v : (float, float)
+        Parameter ranges ``(u_min, u_max)``, ``(v_min, v_max)``; the edges
+        ``"left"``/``"right"`` are ``u = u_min``/``u_max``, ``"bottom"``/``"top"``
+        ``v = v_min``/``v_max``.  Nodes on opposite edges are never merged (a
+        closed parametrisation keeps a slit).
+    nu, nv : int
+        Cells along u (>= 1) and v (>= 2, even).
+    thickness, youngs_modulus, poisson_ratio, density, supports, damping
+        As in :func:`rectangular_plate`; strains are measured in the
+        parametric coordinates with the reference metric (see
+        :meth:`ancf_model.elements.plate.PlateElement.constants`).
+    """
+    elem, values = _checked(element, nu, nv, thickness, youngs_modulus, poisson_ratio,
+                            density, damping)
+    ranges = []
+    for name, r in (("u", u), ("v", v)):
+        lo, hi = vector(name, r, 2)
+        if not hi > lo:
+            raise ValueError(f"{name} must be a range (min, max) with max > min, got {r!r}")
+        ranges.append((lo, hi))
+    mesh = surface_mesh(surface, ranges[0], ranges[1], nu, nv, elem.vectors_per_node)
+    return _build(elem, mesh, values, supports)
+
+
+def _checked(element, nx, ny, thickness, youngs_modulus, poisson_ratio, density, damping):
+    """The element object and the validated material values of a plate builder."""
+    if element not in ELEMENTS:
+        raise ValueError(f"element must be one of {tuple(ELEMENTS)}, got {element!r}")
+    count("nx", nx, 1)
+    if count("ny", ny, 2) % 2:
+        raise ValueError(f"ny must be even (a node at the centre of the right edge, the "
+                         f"tip), got {ny}")
+    nu = positive("poisson_ratio", poisson_ratio, "1", allow_zero=True)
+    if nu >= 0.5:
+        raise ValueError(f"poisson_ratio must be in [0, 0.5), got {poisson_ratio!r}")
+    if positive("damping", damping, "s", allow_zero=True) != 0.0:
+        raise ValueError("damping must be 0 for plates: plate damping is not available yet")
+    values = dict(youngs_modulus=positive("youngs_modulus", youngs_modulus, "Pa"),
+                  poisson_ratio=nu, thickness=positive("thickness", thickness, "m"),
+                  density=positive("density", density, "kg/m^3"), damping=0.0)
+    return ELEMENTS[element], values
+
+
+def _build(elem, mesh, values, supports):
+    material = {k: np.full(mesh.n_elements, v) for k, v in values.items()}
+    return model_mod.from_parts(elem, "kirchhoff", mesh, material,
+                                parse_supports(supports, mesh, elem.vectors_per_node + 1),
+                                resolve(None, mesh.positions, None))
 
 
 def rectangular_plate(element: str, *, length, width, thickness, nx, ny, youngs_modulus,
@@ -124,24 +252,8 @@ def rectangular_plate(element: str, *, length, width, thickness, nx, ny, youngs_
     damping : float
         Must be 0 (plate damping is not available yet).
     """
-    if element not in ELEMENTS:
-        raise ValueError(f"element must be one of {tuple(ELEMENTS)}, got {element!r}")
-    nx, ny = count("nx", nx, 1), count("ny", ny, 2)
-    if ny % 2:
-        raise ValueError(f"ny must be even (a node at the centre of the right edge, the "
-                         f"tip), got {ny}")
-    nu = positive("poisson_ratio", poisson_ratio, "1", allow_zero=True)
-    if nu >= 0.5:
-        raise ValueError(f"poisson_ratio must be in [0, 0.5), got {poisson_ratio!r}")
-    if positive("damping", damping, "s", allow_zero=True) != 0.0:
-        raise ValueError("damping must be 0 for plates: plate damping is not available yet")
-    elem = ELEMENTS[element]
+    elem, values = _checked(element, nx, ny, thickness, youngs_modulus, poisson_ratio,
+                            density, damping)
     mesh = rectangle_mesh(positive("length", length, "m"), positive("width", width, "m"),
-                          nx, ny, vector("origin", origin, 3), elem.vectors_per_node)
-    values = dict(youngs_modulus=positive("youngs_modulus", youngs_modulus, "Pa"),
-                  poisson_ratio=nu, thickness=positive("thickness", thickness, "m"),
-                  density=positive("density", density, "kg/m^3"), damping=0.0)
-    material = {k: np.full(mesh.n_elements, v) for k, v in values.items()}
-    return model_mod.from_parts(elem, "kirchhoff", mesh, material,
-                                parse_supports(supports, mesh, elem.vectors_per_node + 1),
-                                resolve(None, mesh.positions, None))
+                          int(nx), int(ny), vector("origin", origin, 3), elem.vectors_per_node)
+    return _build(elem, mesh, values, supports)

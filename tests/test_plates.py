@@ -172,3 +172,73 @@ def test_bad_plate_input_is_refused(kw, word):
     args.update(kw)
     with pytest.raises(ValueError, match=word):
         am.rectangular_plate("plate48", **args)
+
+
+def annulus_deflection(r, inner, outer, q):
+    """Axisymmetric Kirchhoff plate clamped at both radii under pressure q [Pa]:
+    ``w = q r^4 / 64 D + c1 + c2 r^2 + c3 ln r + c4 r^2 ln r`` with the four clamped
+    conditions ``w = w' = 0`` solved for ``c`` (the general solution of D lap^2 w = q)."""
+    rows, rhs = [], []
+    for x in (inner, outer):
+        rows += [[1, x * x, np.log(x), x * x * np.log(x)], [0, 2 * x, 1 / x, 2 * x * np.log(x) + x]]
+        rhs += [-q * x**4 / (64 * D), -q * x**3 / (16 * D)]
+    c = np.linalg.solve(rows, rhs)
+    return q * r**4 / (64 * D) + c[0] + c[1] * r * r + c[2] * np.log(r) + c[3] * r * r * np.log(r)
+
+
+def polar(u, v):
+    return np.stack((u * np.cos(v), u * np.sin(v), 0 * u), axis=-1)
+
+
+@pytest.mark.parametrize("element, symmetry", [("plate48", ((), (), (2,), (2,))),
+                                               ("plate36", ((), (), (2,)))])
+def test_polar_annulus_matches_the_axisymmetric_solution(element, symmetry):
+    """A quarter annulus r in [0.5, 1] on a polar parametrisation, clamped at both radii,
+    with symmetry (r_theta . e_z = 0) on the straight edges, under 1 kPa."""
+    n = 8
+    model = am.mapped_plate(element, polar, u=(0.5, 1.0), v=(0.0, np.pi / 2), nu=n, nv=n,
+                            thickness=H, youngs_modulus=E, poisson_ratio=NU, density=RHO,
+                            supports={"left": "clamped", "right": "clamped",
+                                      "bottom": symmetry, "top": symmetry})
+    # the area of the interpolated (Hermite) geometry: O(h^4), measured 4.1e-6 at 8 cells
+    assert model.mass == pytest.approx(RHO * H * np.pi / 4 * (1 - 0.25), rel=1e-5)
+    st = am.solve_static(model, distributed=(0.0, 0.0, -1000.0))
+    assert st.success, st.message
+    w = st.positions[:, 2].reshape(n + 1, n + 1)
+    # 8 x 8: measured 5.5e-5 (4 x 4: 8.4e-4); a law written without the reference metric
+    # is off by the factor (r / dr)^2 on the stiffness across the rings
+    assert w[0, n // 2] == pytest.approx(annulus_deflection(0.75, 0.5, 1.0, -1000.0),
+                                         rel=2e-4)
+    # axisymmetric: the same on every ray, measured 4e-8 relative
+    assert np.ptp(w[:, n // 2]) < 1e-6 * abs(w[0, n // 2])
+
+
+def test_a_mapped_rectangle_equals_the_cartesian_one():
+    """x = u^2 on u in [1, 2]: the rectangle [1, 4] x [0, 1] in a non-uniform parametrisation."""
+    sup = {e: "clamped" for e in EDGES}
+    kw = dict(thickness=H, youngs_modulus=E, poisson_ratio=NU, density=RHO, supports=sup)
+    cartesian = am.rectangular_plate("plate48", length=3.0, width=1.0, nx=12, ny=4,
+                                     origin=(1.0, 0.0, 0.0), **kw)
+    mapped = am.mapped_plate("plate48", lambda u, v: np.stack((u * u, v, 0 * u), axis=-1),
+                             u=(1.0, 2.0), v=(0.0, 1.0), nu=12, nv=4, **kw)
+    assert mapped.mass == pytest.approx(cartesian.mass, rel=1e-12)
+    w = [am.solve_static(m, distributed=(0.0, 0.0, -1000.0)).positions[:, 2].min()
+         for m in (cartesian, mapped)]
+    # two different meshes of one plate: discretisation differences, measured 1.7e-5
+    assert w[1] == pytest.approx(w[0], rel=2e-4)
+    np.testing.assert_allclose(am.natural_frequencies(mapped, 2),
+                               am.natural_frequencies(cartesian, 2), rtol=2e-4)
+
+
+def test_a_curved_reference_is_stress_free():
+    """A quarter cylinder: zero energy and force at rest, and after a rigid motion."""
+    model = am.mapped_plate("plate48", lambda u, v: np.stack((np.cos(u), np.sin(u), v), -1),
+                            u=(0.0, np.pi / 2), v=(0.0, 0.5), nu=4, nv=2, thickness=H,
+                            youngs_modulus=E, poisson_ratio=NU, density=RHO)
+    for q in (model.q0, (model.q0.reshape(model.n_nodes, 4, 3) @ np.array(
+            [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]).T).ravel()):
+        energy, fe = assembly.element_kernels(model, q, 1)
+        # round-off of E h-scaled terms (see test_rigid_motion_gives_no_strain_and_no_force)
+        assert abs(np.sum(energy)) < 1e-6
+        assert np.abs(assembly.scatter(model, fe)).max() < 1e-3
+    assert model.constants["curved"]

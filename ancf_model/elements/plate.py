@@ -194,6 +194,27 @@ def elasticity(youngs_modulus, poisson_ratio) -> np.ndarray:
     return (e / (1.0 - nu * nu))[..., None, None] * base
 
 
+def metric_elasticity(c0, youngs_modulus, poisson_ratio) -> np.ndarray:
+    """Voigt plane-stress tensor (ne, n, 3, 3) [Pa] in the parametric coordinates
+    of the reference metric given by ``c0 = (A11, A22, 2 A12) / 2`` (ne, n, 3)."""
+    a11, a22, a12 = 2.0 * c0[..., 0], 2.0 * c0[..., 1], c0[..., 2]
+    det = a11 * a22 - a12 * a12
+    inv = {(0, 0): a22 / det, (1, 1): a11 / det, (0, 1): -a12 / det, (1, 0): -a12 / det}
+    e = np.asarray(youngs_modulus, float)[:, None]
+    nu = np.asarray(poisson_ratio, float)[:, None]
+    pairs = ((0, 0), (1, 1), (0, 1))
+
+    def tensor(i, j, k, l):
+        return (nu * inv[i, j] * inv[k, l]
+                + 0.5 * (1.0 - nu) * (inv[i, k] * inv[j, l] + inv[i, l] * inv[j, k]))
+
+    out = np.empty(c0.shape[:-1] + (3, 3))
+    for p, (i, j) in enumerate(pairs):
+        for q, (k, l) in enumerate(pairs):
+            out[..., p, q] = tensor(i, j, k, l)
+    return (e / (1.0 - nu * nu))[..., None, None] * out
+
+
 @dataclass(frozen=True)
 class PlateElement:
     """A rectangular Kirchhoff plate element (see the module docstring).
@@ -244,8 +265,10 @@ class PlateElement:
         db = np.ascontiguousarray(np.swapaxes(arr[:, :5], 1, 2))   # (ne, n, 5, n_shapes)
         G = np.ascontiguousarray(arr[:, :5].reshape(len(a), -1, m))
         index = (nv * mesh.connectivity[:, :, None] + np.arange(nv)).reshape(-1, m)
+        y0 = self._quantities(G @ mesh.coordinates().reshape(-1, 3)[index])
+        jac = np.sqrt(np.sum(_cross(y0[..., 0, :], y0[..., 1, :]) ** 2, axis=-1))
         return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)), Db=db, S=arr[:, 5],
-                    w=w[None] * (a * b)[:, None], element_index=index, G_dyn=None,
+                    w=w[None] * (a * b)[:, None] * jac, element_index=index, G_dyn=None,
                     G_dyn_t=None)
 
     def _quantities(self, x):
@@ -276,11 +299,21 @@ class PlateElement:
         return membrane(y)[0], bending(y, 0)[0]
 
     def constants(self, material, w, eps0, k0) -> dict:
+        """Law constants per point: ``D_m w``, ``D_b w`` (ne, n, 3, 3), ``rho h w`` (ne, n).
+
+        The plane-stress tensor is written with the reference metric
+        ``A0_ab = r_a . r_b`` (from ``eps0 = (A0_11, A0_22, 2 A0_12) / 2``):
+        ``C^abcd = E / (1 - nu^2) (nu A^ab A^cd + (1 - nu) / 2 (A^ac A^bd + A^ad A^bc))``
+        with ``A^ab`` the inverse metric, in Voigt form on ``(C_11, C_22, 2 C_12)``;
+        the weights ``w`` include the area element ``sqrt(det A0)``.  For
+        Cartesian parameters (a flat rectangle) ``A0 = I`` and this is the usual
+        ``E / (1 - nu^2) [[1, nu, 0], [nu, 1, 0], [0, 0, (1 - nu) / 2]]``.
+        """
         h = np.asarray(material["thickness"], float)
-        dm = elasticity(material["youngs_modulus"], material["poisson_ratio"]) \
-            * h[:, None, None]
-        return dict(dm_w=dm[:, None] * w[..., None, None],
-                    db_w=(dm * (h * h / 12.0)[:, None, None])[:, None] * w[..., None, None],
+        dm = metric_elasticity(eps0, material["youngs_modulus"], material["poisson_ratio"]) \
+            * h[:, None, None, None]
+        return dict(dm_w=dm * w[..., None, None],
+                    db_w=dm * (h * h / 12.0)[:, None, None, None] * w[..., None, None],
                     rho_a_w=(np.asarray(material["density"]) * h)[:, None] * w,
                     mu=np.asarray(material["damping"], float), curved=bool(np.any(k0 != 0.0)),
                     damped=bool(np.any(np.asarray(material["damping"]) > 0.0)))
