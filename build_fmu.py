@@ -2,11 +2,13 @@
 
 Usage::
 
-    build_fmu [--element beam2d|beam3d] [--elements N] [--output DIR]
+    build_fmu [--element beam2d|beam3d] [--elements N] [--root support|prescribed]
+              [--output DIR|FILE.fmu]
 
 (the console script of ``pip install .``; also ``python -m build_fmu`` or ``python
 build_fmu.py`` in a checkout) prints the path of the FMU (``DIR/AncfBeam2D.fmu`` or
-``DIR/AncfBeam3D.fmu``).  The same as a function: :func:`build`.  ``ancf_model`` and
+``DIR/AncfBeam3D.fmu``; ``--root prescribed``, a beam whose root is driven by inputs:
+``DIR/AncfBeam2DCarried.fmu``, ``DIR/AncfBeam3DCarried.fmu``; or the file named).  The same as a function: :func:`build`.  ``ancf_model`` and
 ``fmu_src`` are found next to this file, in a checkout and in site-packages alike.
 
 What the build does on top of ``pythonfmu build``:
@@ -43,7 +45,8 @@ from pythonfmu.builder import FmuBuilder
 from fmu_src import (documentation, model_description, native_binary, provenance,
                      pythonfmu_binary)
 from fmu_src.runtime.beam import sizes
-from fmu_src.variables import ELEMENTS, default_model, model_config
+from fmu_src.runtime.models import ROOTS
+from fmu_src.variables import ELEMENTS, default_model, model_config, model_identifier
 from fmu_src.variables import variables as variable_table
 
 HERE = Path(__file__).resolve().parent
@@ -66,9 +69,9 @@ def _sources(root: Path) -> list:
                   and "__pycache__" not in p.parts)
 
 
-def _digest(element: str, n_elements: int, binary: str) -> str:
+def _digest(options: str) -> str:
     """Hash of everything that ends up as code in the FMU, plus the build options."""
-    sha = hashlib.sha256(f"{element}:{n_elements}:{pythonfmu.__version__}:{binary}".encode()
+    sha = hashlib.sha256(f"{options}:{pythonfmu.__version__}".encode()
                          + LINUX_BINARY.read_bytes() + native_binary.SOURCE.read_bytes())
     files = [("slave", SLAVE)] + [(f"runtime/{p.relative_to(RUNTIME)}", p)
                                   for p in _sources(RUNTIME)]
@@ -94,16 +97,20 @@ def _copy_package(source: Path, target: Path, package: str) -> None:
                         encoding="utf-8")
 
 
-def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
+def _stage(stage: Path, element: str, n_elements: int, binary: str,
+           root: str = "support") -> dict:
     """Write the slave script, project files and documentation into ``stage``."""
-    identifier = ELEMENTS[element][1]
-    digest = _digest(element, n_elements, binary)
+    builder = model_config(element, n_elements, root)
+    identifier = model_identifier(builder)
+    digest = _digest(f"{element}:{n_elements}:{binary}:{root}")
     module, package = f"ancf_beam_{digest}", f"_ancf_fmu_{digest}"
-    builder = model_config(element, n_elements)
     model = default_model(builder)  # the variable table comes from its node sets
     dim, table = int(model.dim), variable_table(builder, model)
-    description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, nodal forces in, "
-                   "positions out (generalized-alpha time stepping)")
+    carried = ("root driven by inputs (first-order hold), " if root == "prescribed"
+               else "")
+    description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, {carried}nodal and "
+                   "tip forces in, positions and support reactions out (generalized-alpha "
+                   "time stepping)")
     config = {"format": "ancf-fmu-config", "version": 1, "model_identifier": identifier,
               "element": element, "dim": dim, "n_elements": n_elements,
               "model": builder, "sizes": sizes(model), "package": package,
@@ -128,7 +135,8 @@ def _stage(stage: Path, element: str, n_elements: int, binary: str) -> dict:
             lic.text, encoding="utf-8")
     (stage / "doc" / "index.html").write_text(
         documentation.render(identifier, element, n_elements, table, licenses, binary,
-                             nodes=(model.root_node + 1, model.tip_node + 1)),
+                             nodes=(model.root_node + 1, model.tip_node + 1),
+                             carried=root == "prescribed"),
         encoding="utf-8")
     return {"script": script, "module": module, "package": package, "table": table,
             "identifier": identifier,
@@ -178,7 +186,7 @@ def _binary_kind(binary: str) -> str:
 
 
 def build(element: str = "beam2d", n_elements: int = 8, output="dist",
-          binary: str = "auto") -> Path:
+          binary: str = "auto", root: str = "support") -> Path:
     """Build the FMU.
 
     Parameters
@@ -188,30 +196,38 @@ def build(element: str = "beam2d", n_elements: int = 8, output="dist",
     n_elements : int
         Number of beam elements (>= 1).
     output : str or Path
-        Output directory (created if needed); an FMU of the same model identifier
-        already there is replaced.
+        Output directory (created if needed; an FMU of the same model identifier
+        already there is replaced), or a file name ending in ``.fmu`` (its directory
+        created if needed).
     binary : {"auto", "native", "pythonfmu"}
         The linux64 binary: ``"native"`` compiles the project's own
         (``fmu_src/native/ancf_fmi2.c``, needs a C compiler), ``"pythonfmu"`` ships
         PythonFMU 0.7's with the project's work-arounds (only for the exact build of
         it whose sha256 is known); ``"auto"``: native where a compiler exists.  The
         win64 binary is PythonFMU's in both cases.
+    root : {"support", "prescribed"}
+        ``"support"``: the root is held by the FMU's ``support`` parameter;
+        ``"prescribed"``: a carried beam, its root driven by the inputs ``root.*``
+        (model identifier ``AncfBeam2DCarried``/``AncfBeam3DCarried``).
 
     Returns
     -------
     Path
-        ``output/<model identifier>.fmu``.
+        ``output/<model identifier>.fmu``, or ``output`` if it names a file.
     """
     if element not in ELEMENTS:
         raise ValueError(f"element must be one of {sorted(ELEMENTS)}, got {element!r}")
     if isinstance(n_elements, bool) or not isinstance(n_elements, int) or n_elements < 1:
         raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
+    if root not in ROOTS:
+        raise ValueError(f"root must be one of {ROOTS}, got {root!r}")
     kind = _binary_kind(binary)
     output = Path(output)
-    output.mkdir(parents=True, exist_ok=True)
+    folder = output.parent if output.suffix == ".fmu" else output
+    folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="ancf_fmu_build_") as tmp:
         stage = Path(tmp)
-        staged = _stage(stage, element, n_elements, kind)
+        staged = _stage(stage, element, n_elements, kind, root)
         replace = {}
         if kind == "native":
             so = native_binary.compile_binary(stage / "native.so")
@@ -221,7 +237,8 @@ def build(element: str = "beam2d", n_elements: int = 8, output="dist",
             xml = fmu.read("modelDescription.xml")
         xml = model_description.finalize(xml, staged["table"], staged["description"],
                                          EXPERIMENT)
-        target = output / f"{staged['identifier']}.fmu"
+        target = output if output.suffix == ".fmu" else \
+            output / f"{staged['identifier']}.fmu"
         _rewrite(built, target, dict(replace, **{"modelDescription.xml": xml}))
     return target
 
@@ -238,8 +255,13 @@ def _n_elements(text: str) -> int:
 
 
 def _output_dir(text: str) -> Path:
-    """``--output``: a directory, or a path where one can be created."""
+    """``--output``: a directory, a path where one can be created, or a ``.fmu`` file
+    name in one (an existing directory named ``*.fmu`` is refused)."""
     path = Path(text)
+    if path.suffix == ".fmu":
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{text!r} is a directory, not an FMU file")
+        return _output_dir(str(path.parent)) / path.name
     existing = path
     while not existing.exists() and existing != existing.parent:
         existing = existing.parent
@@ -267,18 +289,23 @@ def main(argv=None) -> None:
                         help="linux64 binary: the project's own (native, compiled with "
                              "the system C compiler), PythonFMU 0.7's, or native where "
                              "a compiler exists")
-    parser.add_argument("--output", type=_output_dir, default="dist", metavar="DIR",
-                        help="output directory (created if needed)")
+    parser.add_argument("--root", choices=ROOTS, default="support",
+                        help="root held by the 'support' parameter, or driven by the "
+                             "root.* inputs (a carried beam: *Carried.fmu)")
+    parser.add_argument("--output", type=_output_dir, default="dist", metavar="DIR|FILE",
+                        help="output directory (created if needed) or file name ending "
+                             "in .fmu")
     args = parser.parse_args(argv)
+    folder = args.output.parent if args.output.suffix == ".fmu" else args.output
     try:  # what os.access cannot see (read-only or special file systems, root)
-        args.output.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=args.output):
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
             pass
     except OSError as exc:
-        parser.error(f"argument --output: cannot write to {str(args.output)!r}: "
+        parser.error(f"argument --output: cannot write to {str(folder)!r}: "
                      f"{exc.strerror or exc}")
     try:
-        fmu = build(args.element, args.elements, args.output, args.binary)
+        fmu = build(args.element, args.elements, args.output, args.binary, args.root)
     except ValueError as exc:
         parser.error(str(exc))
     except RuntimeError as exc:  # e.g. a bundled distribution without its licence

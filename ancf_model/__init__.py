@@ -12,6 +12,8 @@ coordinates ``[r, r']`` per node; element parameter ``xi`` in [0, 1]; see
 :mod:`ancf_model.elements.base` for the strain models and residual sign.
 """
 from .constraints import Fixed, Prescribed
+from .discrete import Oscillator, pd_force
+from .hold import FirstOrderHold
 from .loads import Loading
 from .mesh import BeamMesh, Mesh
 from .attachments import PointMass, Spring
@@ -25,9 +27,10 @@ from .solvers.simulate import SimulationResult, simulate
 from .solvers.static import StaticResult, solve_static
 from .state import State
 
-__all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "Fixed", "GeneralizedAlpha",
-           "Loading", "Mesh", "Model", "PointMass", "Prescribed", "SimulationResult", "Spring",
-           "State", "StaticResult", "beam_from_nodes", "build_model", "eigen_modes", "join", "mapped_plate",
-           "natural_frequencies", "rectangular_plate", "simulate", "solve_static", "state_energies",
-           "straight_beam"]
+__all__ = ["BeamMesh", "CurvedReferenceWarning", "EigenModes", "FirstOrderHold", "Fixed",
+           "GeneralizedAlpha", "Loading", "Mesh", "Model", "Oscillator", "PointMass",
+           "Prescribed", "SimulationResult", "Spring", "State", "StaticResult",
+           "beam_from_nodes", "build_model", "eigen_modes", "join", "mapped_plate",
+           "natural_frequencies", "pd_force", "rectangular_plate", "simulate", "solve_static",
+           "state_energies", "straight_beam"]
 __version__ = "0.1.0"

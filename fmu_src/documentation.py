@@ -23,8 +23,11 @@ Q<sub>gravity</sub> + Q<sub>ext</sub>(u), with a constant mass matrix <b>M</b>, 
 forces from U plus stiffness-proportional strain-rate damping (time constant
 <code>damping</code> &mu;: the stress resultants gain &mu; times their rates), and the nodal
 input forces u.
-Supports: <code>support</code> = 0 free, 1 pinned (root position fixed), 2 clamped (root
-position and slope fixed).</p>
+{supports}
+<p>The inputs <code>tip.F_*</code> add to the tip node's force. The outputs
+<code>root.F_*</code> and <code>root.M</code> (2D, about +z) or <code>root.M_*</code> (3D)
+are the force [N] and moment [N m] of the support on the beam (zero where the support
+holds nothing: a free root has no force, a pinned one no moment).</p>
 <p>Time integration: generalized-&alpha; (Chung &amp; Hulbert 1993) with spectral radius
 <code>rho_inf</code> (1: no numerical dissipation) and modified Newton iterations with a
 factored iteration matrix; a step whose Newton iteration fails is halved repeatedly before
@@ -110,9 +113,23 @@ the instance. Log messages reach the host only with debug logging on
 }
 
 
+_SUPPORT = """<p>Supports: <code>support</code> = 0 free, 1 pinned (root position fixed), 2
+clamped (root position and slope fixed).</p>"""
+_CARRIED = """<p>Carried root: the root node is driven by the inputs (<code>support</code> = 1:
+its position, the slope free; 2: also its slope direction). At each
+<code>doStep(t, &Delta;t)</code> the FMU reads <code>root.x</code>, <code>root.v_x</code>,
+... (and <code>root.angle</code>, <code>root.omega</code> in 2D or <code>root.t_*</code>,
+<code>root.w_*</code> in 3D) and, within the step, moves the root with that velocity and
+turns its slope with that angular velocity (first-order hold from the step's start
+values: r(t) = r<sub>0</sub> + v (t &minus; t<sub>0</sub>), the direction rotated by
+&omega; (t &minus; t<sub>0</sub>)). The parameters <code>root_*</code> and
+<code>angle</code>/<code>direction_*</code> give the stress-free reference configuration:
+start the root inputs there. The hold is part of the FMU state.</p>"""
+
+
 def render(model_identifier: str, element: str, n_elements: int,
            variables: list, licenses=(), binary: str = "native",
-           nodes: tuple = None) -> str:
+           nodes: tuple = None, carried: bool = False) -> str:
     """The documentation page.
 
     Parameters
@@ -133,10 +150,13 @@ def render(model_identifier: str, element: str, n_elements: int,
     nodes : tuple of int, optional
         1-based indices of the root and the tip node (the model's node sets ``"root"``
         and ``"tip"``); default ``(1, n_elements + 1)``, a chain-numbered beam.
+    carried : bool
+        Whether the root is driven by inputs (``build_fmu --root prescribed``).
     """
     root, tip = (1, n_elements + 1) if nodes is None else nodes
     kind = "planar (2D)" if element == "beam2d" else "spatial (3D cable)"
-    body = _BODY.format(n=n_elements, kind=kind, statuses=_STATUSES[binary])
+    body = _BODY.format(n=n_elements, kind=kind, statuses=_STATUSES[binary],
+                        supports=_CARRIED if carried else _SUPPORT)
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>"
             f"{model_identifier}</title><style>{_STYLE}</style></head><body>\n"
             f"<h1>{model_identifier}: flexible ANCF beam, {n_elements} elements</h1>\n"

@@ -174,12 +174,12 @@ class AncfBeamSlave(Fmi2Slave):
             package.__path__[:] = [str(path)]
         return package
 
-    def _new_runtime(self, parameters, start_time, inputs=None, state=None):
-        """The configuration's model and integrator at the initial nodal forces
-        ``inputs``, or holding the integrator ``state`` (checked; no integrator made)."""
+    def _new_runtime(self, parameters, start_time, inputs=None, state=None, hold=None):
+        """The configuration's model and integrator at the initial ``inputs``, or holding
+        the integrator ``state`` and root ``hold`` (checked; no integrator made)."""
         beam, _, am = self._libraries()
         return beam.BeamRuntime(am, self._config["model"], parameters, inputs, start_time,
-                                state)
+                                state, hold)
 
     def _identity(self):
         return {k: self._config[k] for k in ("model_identifier", "element", "n_elements")}

@@ -22,6 +22,8 @@ from fmu_src.runtime import layout, models
 
 #: element name -> (spatial dimension, model identifier)
 ELEMENTS = {"beam2d": (2, "AncfBeam2D"), "beam3d": (3, "AncfBeam3D")}
+#: suffix of the model identifier of a carried (prescribed-root) build
+CARRIED_SUFFIX = "Carried"
 
 #: smallest positive double: ``value >= POSITIVE`` is exactly ``value > 0`` for doubles
 POSITIVE = 5e-324
@@ -45,6 +47,8 @@ UNITS = {
     "N": {"kg": 1, "m": 1, "s": -2},
     "J": {"kg": 1, "m": 2, "s": -2},
     "rad": {"rad": 1},
+    "rad/s": {"rad": 1, "s": -1},
+    "N.m": {"kg": 1, "m": 2, "s": -2},
     "1": {},
 }
 
@@ -114,8 +118,9 @@ def _straight_beam_parameters(config: dict) -> list[Variable]:
     ]
     items += [_parameter(f"gravity_{a}", "m/s2", gravity[a], f"Gravity, {a} component")
               for a in axes]
-    items += [_parameter(f"root_{a}", "m", 0.0, f"Root node position, {a} component")
-              for a in axes]
+    where = ("Reference (stress-free) root position: start the root.* inputs here" if
+             models.carried(config) else "Root node position")
+    items += [_parameter(f"root_{a}", "m", 0.0, f"{where}, {a} component") for a in axes]
     if dim == 2:
         items.append(_parameter("angle", "rad", 0.0,
                                 "Initial direction of the straight beam, counter-clockwise "
@@ -124,9 +129,16 @@ def _straight_beam_parameters(config: dict) -> list[Variable]:
         items += [_parameter(f"direction_{a}", "1", 1.0 if a == "x" else 0.0,
                              f"Initial direction of the straight beam, {a} component "
                              "(normalised; not all zero)") for a in axes]
+    if models.carried(config):
+        items.append(_parameter(
+            "support", None, 1, "Root drive: 1 pinned (the root.x... inputs drive the "
+            "position, the slope is free), 2 clamped (the slope direction is driven too)",
+            1, 2, kind="Integer"))
+    else:
+        items.append(_parameter(
+            "support", None, 1, "Root support: 0 free, 1 pinned (position fixed), "
+            "2 clamped (position and slope fixed)", 0, 2, kind="Integer"))
     items += [
-        _parameter("support", None, 1, "Root support: 0 free, 1 pinned (position fixed), "
-                   "2 clamped (position and slope fixed)", 0, 2, kind="Integer"),
         _parameter("max_internal_step", "s", 1e-4,
                    "Largest internal generalized-alpha step; every communication step is "
                    "split into equal internal steps no longer than this (>= 1e-8)",
@@ -153,7 +165,37 @@ def _node_role(model, node: int) -> str:
                  if name in sets and node in [int(n) for n in sets[name]]), "node")
 
 
-def _inputs(model) -> list[Variable]:
+def _input(name, unit, index, description, start=0.0):
+    return Variable(name, "Real", "input", "continuous", description, unit, start,
+                    binding={"kind": "input", "index": index})
+
+
+def _root_inputs(dim: int, offset: int) -> list[Variable]:
+    """The root hold of a carried build (:mod:`fmu_src.runtime.layout`)."""
+    axes, hold = layout.AXES[:dim], "held over the communication step (first-order hold)"
+    items = [_input(f"root.{a}", "m", offset + c, f"Root position at the start of the "
+                    f"communication step, {a} component; within the step the root moves "
+                    "with root.v_*") for c, a in enumerate(axes)]
+    items += [_input(f"root.v_{a}", "m/s", offset + dim + c, f"Root velocity, {a} "
+                     f"component, {hold}") for c, a in enumerate(axes)]
+    start = offset + 2 * dim
+    if dim == 2:
+        return items + [
+            _input("root.angle", "rad", start, "Root slope direction at the start of the "
+                   "step, counter-clockwise from x (support = 2 only); within the step it "
+                   "turns at root.omega"),
+            _input("root.omega", "rad/s", start + 1, f"Root angular velocity about +z, "
+                   f"{hold} (support = 2 only)")]
+    items += [_input(f"root.t_{a}", "1", start + c, f"Root slope direction at the start "
+                     f"of the step, {a} component (normalised by the FMU; support = 2 "
+                     "only); within the step it turns with root.w_*",
+                     1.0 if a == "x" else 0.0) for c, a in enumerate(axes)]
+    return items + [_input(f"root.w_{a}", "rad/s", start + dim + c, f"Root angular "
+                           f"velocity, {a} component, {hold} (support = 2 only)")
+                    for c, a in enumerate(axes)]
+
+
+def _inputs(model, carried: bool = False) -> list[Variable]:
     items = []
     dim = model.dim
     for i in range(model.n_nodes):
@@ -164,6 +206,12 @@ def _inputs(model) -> list[Variable]:
                 f"Force on node {i + 1} ({where}), {a} component; held constant over a "
                 "communication step", "N", 0.0,
                 binding={"kind": "input", "index": layout.force(dim, i, c)}))
+    items += [_input(f"tip.F_{a}", "N", layout.tip_force(dim, model.n_nodes) + c,
+                     f"Force on the tip node {model.tip_node + 1}, {a} component, added to "
+                     f"node[{model.tip_node + 1}].F_{a}; held constant over a communication "
+                     "step") for c, a in enumerate(layout.AXES[:dim])]
+    if carried:
+        items += _root_inputs(dim, layout.root_drive(dim, model.n_nodes))
     return items
 
 
@@ -185,6 +233,14 @@ def _outputs(model) -> list[Variable]:
     items += [_output(f"root.F_{a}", "N", layout.root_force(dim, n_nodes) + c,
                       f"Support reaction: force exerted on the beam by the root support, "
                       f"{a} component (0 when free)") for c, a in enumerate(axes)]
+    moment = layout.root_moment(dim, n_nodes)
+    text = ("Support reaction moment: moment exerted on the beam by the root support "
+            "(clamped only, else 0)")
+    if dim == 2:
+        items.append(_output("root.M", "N.m", moment, f"{text}, about +z"))
+    else:
+        items += [_output(f"root.M_{a}", "N.m", moment + c, f"{text}, {a} component")
+                  for c, a in enumerate(axes)]
     texts = {"kinetic": "Kinetic energy", "strain": "Strain energy",
              "potential": "Gravity potential energy"}
     items += [_output(f"energy.{k}", "J", layout.energy(dim, n_nodes) + j, texts[k])
@@ -192,7 +248,7 @@ def _outputs(model) -> list[Variable]:
     return items
 
 
-def model_config(element: str, n_elements: int) -> dict:
+def model_config(element: str, n_elements: int, root: str = "support") -> dict:
     """Build configuration of a straight beam: ``{"builder": "straight_beam", ...}``.
 
     Parameters
@@ -201,8 +257,20 @@ def model_config(element: str, n_elements: int) -> dict:
         ``"beam2d"`` or ``"beam3d"``.
     n_elements : int
         Number of beam elements (>= 1).
+    root : {"support", "prescribed"}
+        The root held by the ``support`` parameter, or driven by the ``root.*`` inputs
+        (a carried beam).
     """
-    return {"builder": "straight_beam", "element": element, "n_elements": n_elements}
+    config = {"builder": "straight_beam", "element": element, "n_elements": n_elements}
+    if root != "support":
+        config["root"] = root
+    return models.check_config(config)
+
+
+def model_identifier(config: dict) -> str:
+    """``AncfBeam2D``/``AncfBeam3D``, with ``Carried`` appended for a carried build."""
+    base = ELEMENTS[config["element"]][1]
+    return base + CARRIED_SUFFIX if models.carried(config) else base
 
 
 def parameters(config: dict) -> list[Variable]:
@@ -223,7 +291,7 @@ def default_model(config: dict, am=None):
     if am is None:
         import ancf_model as am
     start = {v.name: v.start for v in parameters(config)}
-    return models.build(am, config, start)
+    return models.build(am, config, start, models.hold(am, config, start))
 
 
 def variables(config: dict, model=None) -> list[Variable]:
@@ -246,4 +314,5 @@ def variables(config: dict, model=None) -> list[Variable]:
     constant = Variable("n_elements", "Integer", "local", "constant",
                         "Number of beam elements (structural, fixed when the FMU is built)",
                         start=int(model.n_elements), binding={"kind": "constant"})
-    return parameters(config) + [constant] + _inputs(model) + _outputs(model)
+    return (parameters(config) + [constant] + _inputs(model, models.carried(config))
+            + _outputs(model))

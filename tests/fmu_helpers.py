@@ -38,14 +38,14 @@ else:  # a subprocess of run_isolated: only the master below is needed
 
 # ------------------------------------------------------------------ test process side
 def built_fmu(tmp_path_factory, element: str = "beam2d", n_elements: int = 8,
-              binary: str = "native") -> Path:
+              binary: str = "native", root: str = "support") -> Path:
     """Build (once per session) and return the FMU for this configuration."""
-    key = (element, n_elements, binary)
+    key = (element, n_elements, binary, root)
     if key not in _BUILT:
         import build_fmu
 
-        out = tmp_path_factory.mktemp(f"fmu_{element}_{n_elements}_{binary}")
-        _BUILT[key] = build_fmu.build(element, n_elements, out, binary=binary)
+        out = tmp_path_factory.mktemp(f"fmu_{element}_{n_elements}_{binary}_{root}")
+        _BUILT[key] = build_fmu.build(element, n_elements, out, binary=binary, root=root)
     return _BUILT[key]
 
 
@@ -69,6 +69,16 @@ if pytest is not None:
     def fmu3d(tmp_path_factory):
         """beam3d, 4 elements."""
         return built_fmu(tmp_path_factory, "beam3d", 4)
+
+    @pytest.fixture(scope="session")
+    def carried2d(tmp_path_factory):
+        """beam2d, 8 elements, root driven by inputs (``--root prescribed``)."""
+        return built_fmu(tmp_path_factory, "beam2d", 8, root="prescribed")
+
+    @pytest.fixture(scope="session")
+    def carried3d(tmp_path_factory):
+        """beam3d, 4 elements, root driven by inputs."""
+        return built_fmu(tmp_path_factory, "beam3d", 4, root="prescribed")
 
 
 def libpython():

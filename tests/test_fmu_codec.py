@@ -18,7 +18,8 @@ MODEL = {"model_identifier": "AncfBeam2D", "element": "beam2d", "n_elements": 2}
 
 def _snapshot(rng):
     slave = {"initialized": True, "parameters": {"length": 1.2, "support": 1},
-             "inputs": rng.standard_normal(6).tolist(), "start_time": 0.1}
+             "inputs": rng.standard_normal(6).tolist(), "start_time": 0.1,
+             "hold": rng.standard_normal(8).tolist()}
     integrator = {"t": 0.1 + 1e-17, "q": rng.standard_normal(12) * 1e-300,
                   "v": np.array([np.nan, np.inf, -np.inf, -0.0, 5e-324, 1.7e308]),
                   "steps": np.arange(3), "n_steps": 7, "history": {"h": 1e-4, "ok": True}}
@@ -71,7 +72,7 @@ def _tampered(change):
     (b"[1, 2, 3]", "format"),
     (b'{"format": "something-else", "version": 1}', "format"),
     (b'{"format": "ancf-fmu-state", "version": 1}', "version 1"),  # applied twice
-    (b'{"format": "ancf-fmu-state", "version": 3}', "version 3"),
+    (b'{"format": "ancf-fmu-state", "version": 4}', "version 4"),
     (b"[" * 100000 + b"]" * 100000, "not UTF-8 JSON"),  # recursion bomb
     (b'{"format": "ancf-fmu-state", "version": 2, "x": ' + b"1" * 5000 + b"}",
      "not UTF-8 JSON"),  # integer too long for int()

@@ -54,7 +54,7 @@ def test_two_different_fmus_side_by_side(fmu2d, fmu2d_16):
     both = run_isolated(SIDE_BY_SIDE, fmus=paths, forces=forces, dt=DT, n=N_STEPS)
     alone = [run_isolated(ALONE, fmu=p, force=f, dt=DT, n=N_STEPS)
              for p, f in zip(paths, forces)]
-    assert [len(y) for y in both["outputs"]] == [2 * 9 + 9, 2 * 17 + 9]
+    assert [len(y) for y in both["outputs"]] == [2 * 9 + 10, 2 * 17 + 10]
     assert both["outputs"] == alone
     modules = both["modules"]
     slaves = [n for n in modules if n.startswith("ancf_beam_")]

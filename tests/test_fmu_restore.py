@@ -19,10 +19,11 @@ from fmu_src.variables import model_config, parameters
 
 CONFIG = model_config("beam2d", 2)
 IDENTITY = {"model_identifier": "AncfBeam2D", "element": "beam2d", "n_elements": 2}
-N_INPUTS = 6
+N_INPUTS = layout.input_size(2, 3, carried=False)  # 3 nodes in 2D, tip force
 SPECS = [v.to_json() for v in parameters(CONFIG)]
 DEFAULTS = {s["name"]: s["start"] for s in SPECS}
-LOAD = [0.0] * (N_INPUTS - 1) + [-0.5]
+FORCES = [0.0] * 5 + [-0.5]  # the nodal forces: on the tip node
+LOAD = FORCES + [0.0, 0.0]  # and no tip.F_*
 
 
 @pytest.fixture()
@@ -39,8 +40,9 @@ def solves(monkeypatch):
     return calls
 
 
-def _restored(params, start_time, state):
-    return beam.BeamRuntime(am, CONFIG, params, start_time=start_time, state=state)
+def _restored(params, start_time, state, hold):
+    return beam.BeamRuntime(am, CONFIG, params, start_time=start_time, state=state,
+                            hold=hold)
 
 
 def _source(**parameters):
@@ -65,8 +67,10 @@ def _same(a: dict, b: dict) -> bool:
 
 def test_the_applied_forces_are_serialized_once():
     doc = json.loads(_source().snapshot(IDENTITY).to_bytes())
-    assert set(doc["slave"]) == {"initialized", "parameters", "inputs", "start_time"}
-    assert doc["integrator"]["forces"]["data"] == LOAD
+    assert set(doc["slave"]) == {"initialized", "parameters", "inputs", "start_time",
+                                 "hold"}
+    assert doc["slave"]["hold"] is None  # only a carried build has a root hold
+    assert doc["integrator"]["forces"]["data"] == FORCES
 
 
 def test_restoring_into_a_fresh_instance_makes_no_integrator(solves):

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import ancf_model as am
-from fmu_src.runtime import beam, codec
-from fmu_src.variables import default_model, model_config, variables
+from fmu_src.runtime import beam, codec, layout
+from fmu_src.variables import default_model, model_config, parameters, variables
 
 ELEMENT, N_ELEMENTS = "beam2d", 2
-N_INPUTS = (N_ELEMENTS + 1) * 2
+N_INPUTS = layout.input_size(2, N_ELEMENTS + 1, carried=False)
 
 
 def _specs(element=ELEMENT, n_elements=N_ELEMENTS):
@@ -87,18 +87,21 @@ def _longest(value):
     return [_longest(v) for v in value]
 
 
-@pytest.mark.parametrize("element, n_elements", [("beam2d", 8), ("beam3d", 4),
-                                                 ("beam2d", 1)])
-def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(element,
-                                                                            n_elements):
-    specs = _specs(element, n_elements)
-    n_inputs = (n_elements + 1) * (2 if element == "beam2d" else 3)
-    rt = beam.BeamRuntime(am, model_config(element, n_elements), _defaults(specs),
-                          [0.0] * n_inputs)
+@pytest.mark.parametrize("element, n_elements, root", [
+    ("beam2d", 8, "support"), ("beam3d", 4, "support"), ("beam2d", 1, "support"),
+    ("beam3d", 4, "prescribed")])
+def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(
+        element, n_elements, root):
+    config = model_config(element, n_elements, root)
+    specs = [v.to_json() for v in parameters(config)]
+    dim = 2 if element == "beam2d" else 3
+    n_inputs = layout.input_size(dim, n_elements + 1, root == "prescribed")
+    params = dict(_defaults(specs), support=2)  # a carried clamp: the largest hold
+    rt = beam.BeamRuntime(am, config, params, [1.0] * n_inputs)  # 3D: a direction
     assert rt.advance(1e-3, [1.0] * n_inputs)[0]
     integrator = rt.get_state()
-    slave = {"initialized": True, "parameters": _defaults(specs),
-             "inputs": [1.0] * n_inputs, "start_time": 0.0}
+    slave = {"initialized": True, "parameters": params,
+             "inputs": [1.0] * n_inputs, "start_time": 0.0, "hold": rt.hold_state()}
     model = {"model_identifier": "AncfBeam2D", "element": element, "n_elements": n_elements}
     doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
     worst = json.dumps(_longest(doc)).encode()  # default separators: ", " and ": "
@@ -113,7 +116,8 @@ def test_the_size_bound_holds_every_state_of_the_fmu_and_is_a_few_kilobytes(elem
 def _blob(stepped, change):
     rt, integrator = stepped
     slave = {"initialized": True, "parameters": dict(rt.parameters),
-             "inputs": list(integrator["forces"]), "start_time": 0.0}
+             "inputs": list(integrator["forces"]) + [0.0] * rt.dim, "start_time": 0.0,
+             "hold": None}
     model = {"model_identifier": "AncfBeam2D", "element": ELEMENT, "n_elements": N_ELEMENTS}
     doc = json.loads(codec.Snapshot(model, slave, integrator).to_bytes())
     change(doc)

@@ -64,7 +64,7 @@ def test_the_variable_table_names_the_tip_and_root_by_node_set(shuffled):
 def _run(config, tip_force_node):
     specs = [v.to_json() for v in fv.parameters(config)]
     params = {s["name"]: s["start"] for s in specs}
-    inputs = [0.0] * (2 * (N_ELEMENTS + 1))
+    inputs = [0.0] * layout.input_size(2, N_ELEMENTS + 1, carried=False)
     inputs[2 * tip_force_node + 1] = -0.5
     rt = beam.BeamRuntime(am, config, params, inputs)
     for k in range(1, 21):

@@ -3,8 +3,8 @@
 No physics here: the model is what the build configuration's builder returns
 (:mod:`.models`), the time stepper ``ancf_model.GeneralizedAlpha``; this module only
 translates names, checks ranges,
-keeps the flat input/output vectors of :mod:`.layout` and makes failed steps side-effect
-free.  The library module is passed in (``am``) so that the FMU can use its bundled copy
+keeps the flat input/output vectors of :mod:`.layout`, sets a carried root's hold from its
+inputs, and makes failed steps side-effect free.  The library module is passed in (``am``) so that the FMU can use its bundled copy
 and tests the repository's.
 """
 from __future__ import annotations
@@ -105,21 +105,21 @@ def max_state_bytes(size: dict, parameter_names) -> int:
     torque = 1 if dim == 2 else 3
     numbers = (4 * n_dof  # q, v, a, factor_q
                + n_nodes * (2 * dim + torque)  # forces, torques (integrator); inputs
+               + dim + 2 * layout.drive_size(dim) + 1  # tip, root inputs; the root hold
                + len(names)  # parameter values
                + 24)  # scalars, counters, array shapes, version, n_elements (18 in all)
     return codec.max_bytes(numbers, names)
 
 
-def _forces(values, n_nodes: int, dim: int, what: str) -> np.ndarray:
-    """Nodal forces as a flat finite float vector of ``n_nodes * dim`` entries [N]."""
+def _inputs(values, size: int, what: str) -> np.ndarray:
+    """The input vector ``u`` (:mod:`.layout`) as ``size`` finite floats."""
     try:
-        forces = np.array(values, dtype=float)
+        u = np.array(values, dtype=float)
     except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{what} must be {n_nodes * dim} numbers [N]") from None
-    if forces.shape != (n_nodes * dim,) or not np.all(np.isfinite(forces)):
-        raise ValueError(f"{what} must be {n_nodes * dim} finite numbers [N], got shape "
-                         f"{forces.shape}")
-    return forces
+        raise ValueError(f"{what} must be {size} numbers") from None
+    if u.shape != (size,) or not np.all(np.isfinite(u)):
+        raise ValueError(f"{what} must be {size} finite numbers, got shape {u.shape}")
+    return u
 
 
 class BeamRuntime:
@@ -138,30 +138,42 @@ class BeamRuntime:
     parameters : dict
         FMI parameter name -> value (already checked with :func:`check_parameters`).
     inputs : sequence of float, optional
-        Initial nodal forces ``u`` [N] (see :mod:`.layout`): the integrator starts at
-        once, at the model's reference configuration.
+        Initial inputs ``u`` (see :mod:`.layout`): nodal and tip forces [N] and, for a
+        carried build, the root hold; the integrator starts at once, at the model's
+        reference configuration (the root where the hold puts it).
     start_time : float
         Initial time [s].
     state : dict, optional
         Instead of ``inputs``: an integrator state (:meth:`get_state`) to continue from,
         checked as by :meth:`set_state`; no integrator is made yet.
+    hold : list of float, optional
+        With ``state``, for a carried build: the root hold (:meth:`hold_state`).
+
+    Attributes
+    ----------
+    hold : ancf_model.FirstOrderHold or None
+        The root's first-order hold of a carried build, owned here: the model's
+        ``Prescribed`` root reads it; :meth:`advance` sets it from the root inputs.
     """
 
     def __init__(self, am: ModuleType, config: dict, parameters: dict, inputs=None,
-                 start_time: float = 0.0, state: Optional[dict] = None):
+                 start_time: float = 0.0, state: Optional[dict] = None, hold=None):
         self.parameters = dict(parameters)
         self._am = am
         self.max_steps = int(self.parameters["max_internal_steps"])
         self._integrator, self._pending = None, None
-        self.model = self._computed(models.build, am, config, self.parameters)
+        self.hold = self._computed(models.hold, am, config, self.parameters)
+        self.model = self._computed(models.build, am, config, self.parameters, self.hold)
         self.dim, self.n_nodes = int(self.model.dim), int(self.model.n_nodes)
+        self.n_inputs = layout.input_size(self.dim, self.n_nodes, self.hold is not None)
         self._y = self._empty()
         if state is None:
-            forces = _forces(inputs, self.n_nodes, self.dim, "the initial nodal forces")
-            self._integrator = self._computed(self._new_integrator, forces,
+            u = _inputs(inputs, self.n_inputs, "the initial inputs")
+            self._set_hold(float(start_time), u)
+            self._integrator = self._computed(self._new_integrator, self._nodal(u),
                                               float(start_time))
         else:
-            self.set_state(state, start_time)
+            self.set_state(state, start_time, hold)
 
     @staticmethod
     def _computed(function, *args):
@@ -179,6 +191,35 @@ class BeamRuntime:
         return self._am.GeneralizedAlpha(
             self.model, h_max=p["max_internal_step"], rho_inf=p["rho_inf"],
             gravity=models.vector(p, "gravity", self.dim), forces=held, t0=t0)
+
+    def _nodal(self, u: np.ndarray) -> np.ndarray:
+        """The nodal forces (n_nodes * dim,) [N] of the inputs: ``node[i].F_*`` plus
+        ``tip.F_*`` on the tip node."""
+        dim, n = self.dim, self.n_nodes
+        forces = u[:n * dim].copy()
+        tip = self.model.tip_node * dim
+        start = layout.tip_force(dim, n)
+        forces[tip:tip + dim] += u[start:start + dim]
+        return forces
+
+    def _set_hold(self, t0: float, u: np.ndarray) -> None:
+        """Start the root's hold at ``t0`` [s] from the root inputs of ``u`` (carried
+        builds; ValueError, hold unchanged, for a zero 3D direction)."""
+        if self.hold is None:
+            return
+        dim = self.dim
+        k = layout.root_drive(dim, self.n_nodes)
+        x, v, rest = u[k:k + dim], u[k + dim:k + 2 * dim], u[k + 2 * dim:]
+        if not self.hold.clamped:
+            self.hold.set(t0, x, v)
+        elif dim == 2:  # the FMI angle [rad] as the library's direction vector
+            self.hold.set(t0, x, v, (math.cos(rest[0]), math.sin(rest[0])), rest[1:])
+        else:
+            self.hold.set(t0, x, v, rest[:3], rest[3:])
+
+    def hold_state(self):
+        """The root hold as plain floats (``FirstOrderHold.get_state``), or None."""
+        return None if self.hold is None else self.hold.get_state()
 
     @property
     def integrator(self):
@@ -206,7 +247,10 @@ class BeamRuntime:
         return float(self._integrator.t)
 
     def advance(self, t_end: float, inputs) -> tuple:
-        """Integrate to ``t_end`` with the nodal forces ``inputs`` held constant.
+        """Integrate to ``t_end`` with the inputs ``u`` held (:mod:`.layout`).
+
+        The forces are held constant; a carried root's hold starts at the current time
+        from the root inputs (position, velocity; direction and angular velocity).
 
         Returns
         -------
@@ -216,7 +260,19 @@ class BeamRuntime:
             The integrator's message.
         """
         integ = self.integrator
-        forces = np.array(inputs, dtype=float)
+        u = np.array(inputs, dtype=float)
+        held = self.hold_state()
+        try:
+            self._set_hold(self.time, u)
+        except ValueError as exc:  # e.g. a zero direction
+            return False, f"root inputs refused: {exc}"
+        ok, message = self._advance_forces(integ, t_end, self._nodal(u))
+        if not ok and held is not None:
+            self.hold.set_state(held)
+        return ok, message
+
+    def _advance_forces(self, integ, t_end: float, forces: np.ndarray) -> tuple:
+        """``step_to(t_end)`` with the nodal ``forces`` [N]; unchanged on failure."""
         previous = integ.get_state()["forces"]  # the forces the integrator holds
         changed = not np.array_equal(forces, previous)
         if changed:
@@ -249,8 +305,11 @@ class BeamRuntime:
             start, values = 0, integ.positions().ravel()
         elif index < reaction:
             start, values = velocity, integ.velocities()[model.tip_node]
-        elif index < energy:
-            start, values = reaction, integ.reaction()[model.root_node]
+        elif index < energy:  # force and moment of the support on the beam
+            forces, moments = integ.reaction(moments=True)
+            start = reaction
+            values = np.concatenate((forces[model.root_node],
+                                     np.atleast_1d(moments[model.root_node])))
         else:
             energies = integ.energies()
             start, values = energy, [energies[k] for k in layout.ENERGIES]
@@ -289,23 +348,36 @@ class BeamRuntime:
                     f"({timegrid.MIN_STEP_RATIO:g} of max(max_internal_step, |t|))")
         return None
 
-    def set_state(self, state: dict, start_time: Optional[float] = None) -> None:
-        """Restore what :meth:`get_state` returned (``ValueError`` if malformed).
+    def set_state(self, state: dict, start_time: Optional[float] = None,
+                  hold=None) -> None:
+        """Restore what :meth:`get_state` (and :meth:`hold_state`) returned.
 
         Beyond the library's checks the state must fit this runtime: ``h_max`` and
         ``rho_inf`` equal to the parameters ``max_internal_step`` and ``rho_inf``, no
-        torques, ``t >= start_time``.  Nothing changes when the state is refused.  A
-        runtime with an integrator sets it (``GeneralizedAlpha.set_state``); one without
-        keeps the checked data for :attr:`integrator`.
+        torques, ``t >= start_time``, a ``hold`` exactly for a carried build.  Nothing
+        changes when the state is refused (``ValueError``).  A runtime with an
+        integrator sets it (``GeneralizedAlpha.set_state``); one without keeps the
+        checked data for :attr:`integrator`.
         """
         self._check_settings(state)
         parsed = self._am.solvers.checkpoint.parse_state(self.model, state)
         self._check_fits(parsed, start_time)
+        if (hold is None) != (self.hold is None):
+            raise ValueError("the state's root hold does not fit this FMU (a hold exactly "
+                             "for a carried build)")
         copy = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        if self._integrator is None:
-            self._pending = copy
-        else:
-            self._integrator.set_state(copy)
+        held = self.hold_state()
+        if hold is not None:
+            self.hold.set_state(hold)  # checked first, all or nothing
+        try:
+            if self._integrator is None:
+                self._pending = copy
+            else:
+                self._integrator.set_state(copy)
+        except ValueError:
+            if held is not None:
+                self.hold.set_state(held)
+            raise
         self._y = self._empty()
 
     def _check_settings(self, state) -> None:

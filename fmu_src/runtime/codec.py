@@ -24,8 +24,9 @@ from typing import Any, Optional
 import numpy as np
 
 FORMAT = "ancf-fmu-state"
-#: 2: the applied forces only in the integrator state (version 1 also had slave.applied)
-VERSION = 2
+#: 2: the applied forces only in the integrator state (version 1 also had slave.applied);
+#: 3: ``slave.hold``, the root hold of a carried build (null otherwise)
+VERSION = 3
 #: hard cap of a serialized state [bytes], whatever the caller's bound; real states are a
 #: few kB (see :func:`max_bytes`: 64 MiB is a beam of ~30,000 3D elements)
 MAX_BYTES = 64 * 2**20
@@ -43,7 +44,7 @@ _MAX_DEPTH = 6
 _DTYPES = {"float64": np.float64, "int64": np.int64, "bool": np.bool_}
 _ARRAY_KEYS = {"__ndarray__", "shape", "data"}
 _TOP_KEYS = {"format", "version", "model", "slave", "integrator"}
-_SLAVE_KEYS = {"initialized", "parameters", "inputs", "start_time"}
+_SLAVE_KEYS = {"initialized", "parameters", "inputs", "start_time", "hold"}
 _MODEL_KEYS = {"model_identifier", "element", "n_elements"}
 
 
@@ -61,7 +62,9 @@ class Snapshot:
         Identity of the FMU that made it: ``model_identifier``, ``element``, ``n_elements``.
     slave : dict
         ``initialized`` (bool), ``parameters`` (name -> value), ``inputs`` (list of float,
-        [N]), ``start_time`` [s].
+        the input vector of ``layout``), ``start_time`` [s], ``hold`` (the root hold of a
+        carried build as a list of float, ``ancf_model.FirstOrderHold.get_state``, or
+        None).
     integrator : dict or None
         ``ancf_model.GeneralizedAlpha.get_state()`` (with the forces it holds) or None
         before initialisation.
@@ -161,6 +164,10 @@ def _check_slave(slave: Any) -> dict:
     vec = slave["inputs"]
     if not isinstance(vec, list) or not all(type(x) in (int, float) for x in vec):
         raise StateError("'slave.inputs' must be a list of numbers")
+    hold = slave["hold"]
+    if hold is not None and (not isinstance(hold, list)
+                             or not all(type(x) in (int, float) for x in hold)):
+        raise StateError("'slave.hold' must be null or a list of numbers")
     if type(slave["start_time"]) is not float or not math.isfinite(slave["start_time"]):
         raise StateError(f"'slave.start_time' must be a finite number [s], got "
                          f"{slave['start_time']!r}"[:120])

@@ -5,14 +5,20 @@ flat vector ``u``; the FMI variables index into them.  Node indices here are 0-b
 the model's own numbering (its root and tip are ``Model.root_node`` and ``tip_node``);
 the FMI names are 1-based (``node[k]`` is node ``k - 1``).
 
-``u`` (``n_nodes * dim``): nodal forces, ``u[i * dim + c]`` = force on node ``i`` along
-axis ``c`` [N].
+``u`` (:func:`input_size`):
 
-``y`` (``n_nodes * dim + 2 * dim + 3``):
+* ``u[i * dim + c]`` - force on node ``i`` along axis ``c`` [N]
+* ``u[tip_force(...) + c]`` - force on the tip node [N], added to the tip's nodal force
+* ``u[root_drive(...) + k]`` (carried builds only) - the root's first-order hold: position
+  (dim) [m], velocity (dim) [m/s], then the slope direction and its angular velocity:
+  2D angle [rad] and rate [rad/s], 3D direction (3) [1] and angular velocity (3) [rad/s]
+
+``y`` (:func:`output_size`):
 
 * ``y[i * dim + c]`` - position of node ``i``, axis ``c`` [m]
 * ``y[tip_velocity(...) + c]`` - tip velocity [m/s]
 * ``y[root_force(...) + c]`` - support reaction on the root node [N]
+* ``y[root_moment(...) + k]`` - support moment on the root node [N m] (2D: 1, about +z)
 * ``y[energy(...) + k]`` - kinetic, strain, gravity potential energy [J]
 """
 
@@ -35,9 +41,19 @@ def root_force(dim: int, n_nodes: int) -> int:
     return n_nodes * dim + dim
 
 
+def moment_size(dim: int) -> int:
+    """Components of a moment: 1 in 2D (about +z), 3 in 3D."""
+    return 1 if dim == 2 else 3
+
+
+def root_moment(dim: int, n_nodes: int) -> int:
+    """Offset of the root reaction moment block in ``y``."""
+    return n_nodes * dim + 2 * dim
+
+
 def energy(dim: int, n_nodes: int) -> int:
     """Offset of the energy block (kinetic, strain, potential) in ``y``."""
-    return n_nodes * dim + 2 * dim
+    return root_moment(dim, n_nodes) + moment_size(dim)
 
 
 def output_size(dim: int, n_nodes: int) -> int:
@@ -48,6 +64,26 @@ def output_size(dim: int, n_nodes: int) -> int:
 def force(dim: int, node: int, axis: int) -> int:
     """Index of a nodal force component in ``u`` (``node`` 0-based)."""
     return node * dim + axis
+
+
+def tip_force(dim: int, n_nodes: int) -> int:
+    """Offset of the tip force block in ``u``."""
+    return n_nodes * dim
+
+
+def root_drive(dim: int, n_nodes: int) -> int:
+    """Offset of the root hold block in ``u`` (carried builds)."""
+    return n_nodes * dim + dim
+
+
+def drive_size(dim: int) -> int:
+    """Entries of the root hold block: position, velocity, direction and rate."""
+    return 2 * dim + (2 if dim == 2 else 6)
+
+
+def input_size(dim: int, n_nodes: int, carried: bool) -> int:
+    """Length of the input vector ``u``."""
+    return root_drive(dim, n_nodes) + (drive_size(dim) if carried else 0)
 
 
 #: ``support`` parameter codes -> ``root`` argument of ``ancf_model.straight_beam``

@@ -91,7 +91,8 @@ class FmuState:
     def snapshot(self, identity: dict) -> codec.Snapshot:
         """The state as a ``codec.Snapshot`` of private copies (fmi2GetFMUstate)."""
         values = {"initialized": self.initialized, "parameters": dict(self.parameters),
-                  "inputs": list(self.inputs), "start_time": self.start_time}
+                  "inputs": list(self.inputs), "start_time": self.start_time,
+                  "hold": None if self.runtime is None else self.runtime.hold_state()}
         integrator = None if self.runtime is None else self.runtime.get_state()
         return codec.Snapshot(dict(identity), values, integrator)
 
@@ -152,8 +153,8 @@ def checked(snapshot, current: FmuState, *, identity: dict, specs: list,
     specs : list of dict
         The FMU's parameter records.
     new_runtime : callable
-        ``new_runtime(parameters, start_time, state)``: a runtime holding the integrator
-        ``state`` (checked there; no integrator is made).
+        ``new_runtime(parameters, start_time, state, hold)``: a runtime holding the
+        integrator ``state`` and the root ``hold`` (checked there; no integrator is made).
 
     Raises
     ------
@@ -165,9 +166,10 @@ def checked(snapshot, current: FmuState, *, identity: dict, specs: list,
     if snapshot.integrator is not None:
         runtime = current.runtime
         if runtime is None or runtime.parameters != params:
-            runtime = new_runtime(params, values["start_time"], snapshot.integrator)
+            runtime = new_runtime(params, values["start_time"], snapshot.integrator,
+                                  values["hold"])
         else:
-            runtime.set_state(snapshot.integrator, values["start_time"])
+            runtime.set_state(snapshot.integrator, values["start_time"], values["hold"])
     mode = "initialized" if values["initialized"] else \
         "initialization" if current.mode == "initialization" else "instantiated"
     return FmuState(params, [float(x) for x in values["inputs"]],
@@ -176,7 +178,7 @@ def checked(snapshot, current: FmuState, *, identity: dict, specs: list,
 
 def _checked_for(slave, snapshot, current):
     return checked(snapshot, current, identity=slave._identity(), specs=slave._param_specs,
-                   new_runtime=lambda p, t, s: slave._new_runtime(p, t, state=s))
+                   new_runtime=lambda p, t, s, h: slave._new_runtime(p, t, state=s, hold=h))
 
 
 def decoded(slave, size: int, read):
