@@ -158,6 +158,10 @@ def element_matrix(model, h: np.ndarray) -> np.ndarray:
     """
     ne, n, nk, nv = model.Db.shape
     d = model.dim
+    if nv > 8:  # large elements (plates): two batched matrix products, B = Db (x) I
+        b = np.einsum("egpi,xy->egpxiy", model.Db, np.eye(d)).reshape(ne, n * nk * d, nv * d)
+        hb = (h @ b.reshape(ne, n, nk * d, nv * d)).reshape(ne, n * nk * d, nv * d)
+        return np.swapaxes(b, 1, 2) @ hb
     ke = np.einsum("egpi,egpxqy,egqj->eixjy", model.Db, h.reshape(ne, n, nk, d, nk, d),
                    model.Db, optimize=True)
     return ke.reshape(ne, nv * d, nv * d)
