@@ -273,13 +273,14 @@ def _output_dir(text: str) -> Path:
     return path
 
 
-def main(argv=None) -> None:
+def main(argv=None, prog=None) -> None:
     """Command line entry point: build and print the FMU's path.
 
     Mistakes (a bad option, an output that is a file or cannot be written) end with an
-    argparse message and exit code 2, without a traceback.
+    argparse message and exit code 2, without a traceback.  ``prog`` names the command in
+    messages (``ancf build`` passes its own).
     """
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--element", choices=sorted(ELEMENTS), default="beam2d",
                         help="beam element (beam3d: spatial cable)")

@@ -89,3 +89,44 @@ def reaction_moments(model, q: np.ndarray, residual: np.ndarray) -> np.ndarray:
     if model.dim == 2:
         return slope[:, 0] * held[:, 1] - slope[:, 1] * held[:, 0]
     return np.cross(slope, held)
+
+
+def centerline(model, q, points_per_element: int = 8) -> np.ndarray:
+    """Points on the deformed beam axis, interpolated by the Hermite shape functions.
+
+    Beams only (a plate model is a ``ValueError``).
+
+    Parameters
+    ----------
+    model : Model
+    q : ndarray, shape (n_dof,)
+        Coordinates (e.g. ``StaticResult.q`` or a row of ``SimulationResult.q``).
+    points_per_element : int
+        Intervals per element (>= 1): ``points_per_element + 1`` points on each.
+
+    Returns
+    -------
+    ndarray, shape (n_points, dim)
+        ``r(x)`` [m] element after element, in connectivity order; an element
+        that does not start where the previous one ends (joined bodies, shuffled
+        numbering) is preceded by a row of NaN, so that a plotted line breaks
+        there.
+    """
+    from .elements.base import hermite
+    from .mesh import BeamMesh
+    from .validation import count, finite_array
+    if not isinstance(model.mesh, BeamMesh):
+        raise ValueError(f"centerline needs a beam model, got a {type(model.mesh).__name__}")
+    n = count("points_per_element", points_per_element, 1)
+    pos, slo = model.nodal(finite_array("q", q, model.n_dof))
+    conn = model.mesh.connectivity
+    shape = hermite(np.linspace(0.0, 1.0, n + 1), model.mesh.lengths, 0)
+    nodal = np.stack((pos[conn[:, 0]], slo[conn[:, 0]], pos[conn[:, 1]], slo[conn[:, 1]]),
+                     axis=1)
+    points = np.einsum("epi,eid->epd", shape, nodal)
+    pieces = [points[0]]
+    gap = np.full((1, model.dim), np.nan)
+    for e in range(1, conn.shape[0]):
+        joined = conn[e, 0] == conn[e - 1, 1]
+        pieces.append(points[e, 1:] if joined else np.vstack((gap, points[e])))
+    return np.vstack(pieces)

@@ -3,7 +3,8 @@
 Builds ``dist/AncfBeam2D.fmu`` (the very flexible pendulum of Berzeri &
 Shabana 2000, 8 elements, pinned at the origin, released horizontally),
 simulates 1 s with a 1 ms communication step, prints tip positions and
-writes the tip trajectory plot ``dist/tip_trajectory.png``.
+writes ``dist/demo_pendulum.png``: the deformed pendulum at labelled times
+(the FMU's nodal outputs), the tip path and the energy balance.
 
 Run from the repository root: ``python examples/demo_fmu.py``.
 """
@@ -22,9 +23,10 @@ def run(output: Path, stop_time: float = 1.0, plot: bool = True):
     """Build, simulate and report; returns the fmpy result array."""
     fmu = build(element="beam2d", n_elements=8, output=output)
     print(f"built {fmu}")
+    nodes = [f"node[{i}].{a}" for i in range(1, 10) for a in "xy"]
     result = simulate_fmu(str(fmu), stop_time=stop_time, output_interval=1e-3,
                           output=["tip.x", "tip.y", "energy.kinetic", "energy.strain",
-                                  "energy.potential"])
+                                  "energy.potential"] + nodes)
     print("   t [s]   tip.x [m]   tip.y [m]")
     for t in np.arange(0.0, stop_time + 1e-9, 0.1):
         row = result[np.argmin(np.abs(result["time"] - t))]
@@ -33,24 +35,19 @@ def run(output: Path, stop_time: float = 1.0, plot: bool = True):
     print(f"energy drift max |E - E0| = {np.max(np.abs(total - total[0])):.3e} J "
           f"(peak kinetic {np.max(result['energy.kinetic']):.3f} J)")
     if plot:
-        _plot(result, output / "tip_trajectory.png")
+        _plot(result, output / "demo_pendulum.png", stop_time)
     return result
 
 
-def _plot(result, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5, 4.5))
-    ax.plot(result["tip.x"], result["tip.y"], lw=1.2)
-    ax.plot([0.0], [0.0], "ko", label="pin")
-    ax.set_aspect("equal")
-    ax.set_xlabel("tip x [m]")
-    ax.set_ylabel("tip y [m]")
-    ax.set_title("Very flexible pendulum, AncfBeam2D FMU (fmpy)")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+def _plot(result, path: Path, stop_time: float) -> None:
+    """The overview figure of :func:`ancf_model.plotting.plot_simulation`."""
+    from ancf_model import plotting
+    from fmu_src.cli.simulate import trajectory
+    times = np.linspace(0.0, stop_time, 6)
+    fig = plotting.plot_simulation(trajectory(result, 2), times=times,
+                                   title="Very flexible pendulum: AncfBeam2D FMU run by fmpy "
+                                         "(nodal outputs)")
+    fig.savefig(path, dpi=80)
     print(f"wrote {path}")
 
 

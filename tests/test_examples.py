@@ -26,7 +26,7 @@ def test_pendulum_example_conserves_energy(tmp_path, capsys):
 
 def test_demo_builds_and_simulates_the_default_fmu(tmp_path, capsys):
     result = load("demo_fmu").run(tmp_path, stop_time=0.2, plot=True)
-    assert (tmp_path / "AncfBeam2D.fmu").exists() and (tmp_path / "tip_trajectory.png").exists()
+    assert (tmp_path / "AncfBeam2D.fmu").exists() and (tmp_path / "demo_pendulum.png").exists()
     # the tip of the horizontally released, very flexible beam is in nearly free fall
     # for the first ~0.2 s: y = -g t^2 / 2 = -0.196 m; +-50 % only checks the demo ran
     # the pendulum (the physics is checked in test_dynamics_benchmarks.py)

@@ -92,7 +92,8 @@ def test_wheel_carries_every_source_and_data_file(wheel):
     assert sources and sources <= names, sorted(sources - names)
     assert "fmu_src/requirements.txt" in names and "fmu_src/examples/c_host.c" in names
     assert not [n for n in names if "__pycache__" in n or n.startswith("tests/")]
-    assert "[console_scripts]\nbuild_fmu = build_fmu:main" in entry_points
+    scripts = entry_points.split("[console_scripts]\n", 1)[1].splitlines()
+    assert "build_fmu = build_fmu:main" in scripts and "ancf = fmu_src.cli:console" in scripts
     assert f"\nVersion: {ancf_model.__version__}\n" in meta  # the single version source
     assert "\nLicense-Expression: MIT\n" in meta
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)

@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import progress as progress_mod
 from ..validation import count, positive
 from .dynamics import GeneralizedAlpha
 
@@ -55,7 +56,7 @@ def _grid(t_end, dt):
 
 def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=None,
              distributed=None, rho_inf: float = 1.0, q0=None, v0=None,
-             save_every: int = 1, **options) -> SimulationResult:
+             save_every: int = 1, progress: bool = False, **options) -> SimulationResult:
     """Simulate the beam from rest (or ``q0``, ``v0``) to ``t_end``.
 
     Parameters
@@ -72,6 +73,9 @@ def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=
         Generalized-alpha spectral radius in [0, 1].
     save_every : int
         Store every ``save_every``-th step (the last step is always stored).
+    progress : bool
+        Show a progress bar of the steps on stderr (needs tqdm, the extra
+        ``progress``); it does not change the result.
     **options
         Passed to :class:`GeneralizedAlpha` (``newton_tol``, ``max_iter``,
         ``max_halvings``).
@@ -89,12 +93,14 @@ def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=
                              q0=q0, v0=v0, **options)
     rec = [_record(integ)]
     message, start = "finished", time.perf_counter()
-    for k in range(1, n + 1):
-        if not integ.step_to(times[k]):
-            message = integ.message
-            break
-        if k % save_every == 0 or k == n:
-            rec.append(_record(integ))
+    with progress_mod.bar(progress, n, "simulate", "step") as shown:
+        for k in range(1, n + 1):
+            if not integ.step_to(times[k]):
+                message = integ.message
+                break
+            if k % save_every == 0 or k == n:
+                rec.append(_record(integ))
+            shown.update()
     wall = time.perf_counter() - start
     return _result(model, rec, integ.status == "running", message, wall, integ)
 

@@ -1,0 +1,80 @@
+"""``ancf``: the command line of ancf-fmu (``pip install .`` installs it).
+
+Subcommands::
+
+    ancf build [--element beam2d|beam3d] [--elements N] [--binary ...] [--output DIR]
+    ancf simulate MODEL.fmu [--stop-time S] [--step H] [--output-interval H]
+                  [--set NAME=VALUE ...] [--input-file CSV] [--output CSV]
+                  [--plot FILE] [--animate FILE]
+    ancf static [--length L] [--elements N] [--lam LAMBDA | --tip-force FX FY [FZ]] ...
+    ancf examples [NAME [ARGS ...]]
+
+Exit codes: 0 success; 1 the FMU returned fmi2Discard, fmi2Error or fmi2Fatal
+(``simulate``: the message says at which time and why), a static solve
+failed, a build failed or an example failed (its own exit code); 2 a usage
+error (a bad option or value, an unknown FMU variable, a missing file).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from . import commands, static
+
+__all__ = ["main", "parser"]
+
+_FORMATTER = argparse.ArgumentDefaultsHelpFormatter
+
+
+def parser() -> argparse.ArgumentParser:
+    """The ``ancf`` argument parser with its subcommands."""
+    top = argparse.ArgumentParser(
+        prog="ancf", description="ANCF flexible beams: build and simulate FMUs, solve "
+        "static cases, run the examples.",
+        epilog="Exit codes: 0 success; 1 the FMU returned Discard, Error or Fatal, or a "
+               "solve, build or example failed; 2 usage error.  "
+               "'ancf COMMAND --help' lists a command's options.")
+    sub = top.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub.add_parser("build", add_help=False, help="build an FMU (the options of build_fmu; "
+                   "'ancf build --help' lists them)")
+    for name, add, summary, text in (
+            ("simulate", commands.add_simulate, "simulate an FMU with fmpy",
+             commands.SIMULATE_HELP),
+            ("static", static.add_static, "static equilibrium of a beam (library)",
+             static.HELP),
+            ("examples", commands.add_examples, "list or run the examples",
+             commands.EXAMPLES_HELP)):
+        p = sub.add_parser(name, formatter_class=_FORMATTER, help=summary, description=text)
+        add(p)
+        p.set_defaults(command_parser=p)
+    return top
+
+
+def main(argv=None) -> int:
+    """Run ``ancf`` with ``argv`` (default ``sys.argv[1:]``); returns the exit code.
+
+    Usage errors exit through argparse with code 2 (``SystemExit``).
+    """
+    argv = sys.argv[1:] if argv is None else list(argv)
+    top = parser()
+    args, rest = top.parse_known_args(argv)
+    if args.command == "build":
+        import build_fmu
+        try:
+            build_fmu.main(rest, prog="ancf build")
+        except SystemExit as exc:  # argparse and build errors carry their own exit code
+            return int(exc.code or 0)
+        return 0
+    own = args.command_parser
+    if args.command == "examples":
+        return commands.examples(args, rest, own)
+    if rest:
+        own.error(f"unrecognized arguments: {' '.join(rest)}")
+    if args.command == "simulate":
+        return commands.simulate(args, own)
+    return static.run(args, own)
+
+
+def console() -> None:
+    """Entry point of the console script: exit with :func:`main`'s code."""
+    sys.exit(main())

@@ -1,0 +1,4 @@
+"""``python -m fmu_src.cli``: the ``ancf`` command without the console script."""
+from . import console
+
+console()

@@ -1,0 +1,143 @@
+"""argparse value types and checks shared by the ``ancf`` subcommands.
+
+Each type raises ``argparse.ArgumentTypeError``, so a bad value is a one-line
+usage error with exit code 2, never a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import difflib
+import math
+import zipfile
+from pathlib import Path
+
+
+def _number(text: str, convert, accept, requirement: str):
+    """``convert(text)`` if ``accept`` holds for it, else an ArgumentTypeError."""
+    try:
+        value = convert(text)
+    except ValueError:
+        value = None
+    if value is None or not accept(value):
+        raise argparse.ArgumentTypeError(f"must be {requirement}, got {text!r}")
+    return value
+
+
+def positive(text: str) -> float:
+    """A finite number > 0."""
+    return _number(text, float, lambda x: math.isfinite(x) and x > 0.0, "a finite number > 0")
+
+
+def nonnegative(text: str) -> float:
+    """A finite number >= 0."""
+    return _number(text, float, lambda x: math.isfinite(x) and x >= 0.0,
+                   "a finite number >= 0")
+
+
+def finite(text: str) -> float:
+    """A finite number."""
+    return _number(text, float, math.isfinite, "a finite number")
+
+
+def count(text: str) -> int:
+    """An integer >= 1."""
+    return _number(text, int, lambda n: n >= 1, "an integer >= 1")
+
+
+def assignment(text: str) -> tuple:
+    """``NAME=VALUE`` -> ``(NAME, VALUE)`` (both strings; converted per variable later)."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip() or not value.strip():
+        raise argparse.ArgumentTypeError(f"must be NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def fmu_file(text: str) -> Path:
+    """An existing FMU (a zip archive with a modelDescription.xml)."""
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a file")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            archive.getinfo("modelDescription.xml")
+    except (zipfile.BadZipFile, KeyError, OSError):
+        raise argparse.ArgumentTypeError(f"{text!r} is not an FMU (a zip archive with a "
+                                         "modelDescription.xml)") from None
+    return path
+
+
+def existing_file(text: str) -> Path:
+    """A readable file."""
+    path = Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a file")
+    return path
+
+
+def writable_file(text: str) -> Path:
+    """A file path whose folder exists."""
+    path = Path(text)
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"the folder of {text!r} does not exist")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a folder, not a file")
+    return path
+
+
+def image_file(text: str) -> Path:
+    """A writable path ending in an image format matplotlib writes."""
+    path = writable_file(text)
+    if path.suffix.lower() not in (".png", ".pdf", ".svg", ".jpg", ".jpeg"):
+        raise argparse.ArgumentTypeError(f"must end in .png, .pdf, .svg or .jpg, got {text!r}")
+    return path
+
+
+def movie_file(text: str) -> Path:
+    """A writable path ending in .gif or .mp4."""
+    path = writable_file(text)
+    if path.suffix.lower() not in (".gif", ".mp4"):
+        raise argparse.ArgumentTypeError(f"must end in .gif or .mp4, got {text!r}")
+    return path
+
+
+def typed_value(variable, text: str):
+    """``text`` converted to the type of an fmpy model variable; ValueError if it cannot be."""
+    kind = variable.type
+    if kind == "Real":
+        value = float(text)
+        if math.isnan(value):
+            raise ValueError("NaN is not a value")
+        return value
+    if kind in ("Integer", "Enumeration"):
+        return int(text)
+    if kind == "Boolean":
+        lowered = text.lower()
+        if lowered not in ("true", "false", "1", "0"):
+            raise ValueError("a Boolean is true, false, 1 or 0")
+        return lowered in ("true", "1")
+    return text
+
+
+def start_values(parser, md, assignments) -> dict:
+    """``--set`` pairs checked against the model description and converted to their types.
+
+    A name the FMU does not have, a variable that cannot be set (an output, a
+    calculated parameter, a constant) or a value of the wrong type ends with
+    ``parser.error`` (exit code 2), naming the closest variable names.
+    """
+    variables = {v.name: v for v in md.modelVariables}
+    values = {}
+    for name, text in assignments or ():
+        variable = variables.get(name)
+        if variable is None:
+            close = difflib.get_close_matches(name, variables, n=3)
+            hint = f"; did you mean {', '.join(close)}?" if close else ""
+            parser.error(f"argument --set: the FMU has no variable {name!r}{hint}")
+        if variable.causality not in ("parameter", "input") or variable.variability == "constant":
+            parser.error(f"argument --set: {name!r} cannot be set: it is a "
+                         f"{variable.variability} {variable.causality}")
+        try:
+            values[name] = typed_value(variable, text)
+        except ValueError as exc:
+            parser.error(f"argument --set: {name}={text}: not a valid {variable.type} ({exc})")
+    return values

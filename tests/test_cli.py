@@ -1,0 +1,115 @@
+"""The ``ancf`` command line: help, exit codes, usage errors, FMU failures."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fmu_helpers import fmu2d  # noqa: F401
+from fmu_src.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def exit_code(argv) -> int:
+    """``main``'s return value, or the code of the SystemExit argparse raised."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["simulate", "--help"], ["static", "--help"],
+                                  ["examples", "--help"], ["build", "--help"]])
+def test_help_works(argv, capsys):
+    assert exit_code(argv) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: ancf")
+    if argv[0] == "simulate":
+        assert "[s]" in out and "default" in out and "--set NAME=VALUE" in out
+
+
+def test_static_prints_the_tip_of_mattiassons_cantilever(capsys, tmp_path):
+    table = tmp_path / "t.csv"
+    assert exit_code(["static", "--steps", "2", "--output", str(table),
+                      "--no-progress"]) == 0
+    assert "tip.y [m]" in capsys.readouterr().out
+    rows = np.loadtxt(table, delimiter=",", skiprows=1)
+    # lam = 10: v/L = 0.81061, u/L = 0.55500 (Mattiasson 1981); 16 elements within 5e-4
+    assert -rows[-1, 2] / 2.0 == pytest.approx(0.81061, abs=5e-4)
+    assert 1.0 - rows[-1, 1] / 2.0 == pytest.approx(0.55500, abs=5e-4)
+
+
+@pytest.mark.parametrize("argv, text", [
+    (["static", "--length", "-1"], "--length: must be a finite number > 0"),
+    (["static", "--tip-force", "1", "2", "3"], "needs 2 components"),
+    (["static", "--lam", "1", "--tip-force", "0", "1"], "not allowed with"),
+    (["static", "--plot", "x.gif"], "must end in .png"),
+    (["simulate", "no_such.fmu"], "is not a file"),
+    (["examples", "no_such_example"], "no example 'no_such_example'"),
+    (["frobnicate"], "invalid choice"),
+])
+def test_usage_errors_exit_2_with_a_message(argv, text, capsys):
+    assert exit_code(argv) == 2
+    assert text in capsys.readouterr().err
+
+
+def test_simulate_good_run_exits_0(fmu2d, tmp_path, capsys):
+    out, fig = tmp_path / "r.csv", tmp_path / "r.png"
+    argv = ["simulate", str(fmu2d), "--stop-time", "0.02", "--output", str(out),
+            "--set", "support=2", "--plot", str(fig), "--no-progress"]
+    assert exit_code(argv) == 0
+    assert "finished at t = 0.02 s" in capsys.readouterr().out
+    rows = np.genfromtxt(out, delimiter=",", names=True)
+    assert rows.size == 21 and rows["time"][-1] == pytest.approx(0.02)
+    assert fig.stat().st_size > 0
+
+
+def test_simulate_discard_exits_1_saying_when_and_why(fmu2d, tmp_path, capsys):
+    out = tmp_path / "r.csv"
+    argv = ["simulate", str(fmu2d), "--set", "node[9].F_y=1e30", "--output", str(out),
+            "--quiet", "--no-progress"]
+    assert exit_code(argv) == 1
+    err = capsys.readouterr().err
+    assert "fmi2Discard" in err and "from t = 0 s to 0.001 s" in err
+    assert "Newton did not converge" in err          # the FMU's reason
+    assert np.genfromtxt(out, delimiter=",", names=True).size == 1  # what was recorded
+
+
+def test_simulate_bad_set_name_is_a_usage_error(fmu2d, capsys):
+    assert exit_code(["simulate", str(fmu2d), "--set", "node[9].Fy=1"]) == 2
+    err = capsys.readouterr().err
+    assert "no variable 'node[9].Fy'" in err and "node[9].F_y" in err
+    assert exit_code(["simulate", str(fmu2d), "--set", "tip.x=1"]) == 2
+    assert "cannot be set" in capsys.readouterr().err
+    assert exit_code(["simulate", str(fmu2d), "--set", "support=two"]) == 2
+    assert "not a valid Integer" in capsys.readouterr().err
+
+
+def test_simulate_input_file(fmu2d, tmp_path, capsys):
+    signals = tmp_path / "in.csv"
+    signals.write_text('"time","node[9].F_y"\n0,0\n1,-1\n')
+    out = tmp_path / "r.csv"
+    assert exit_code(["simulate", str(fmu2d), "--stop-time", "0.01", "--input-file",
+                      str(signals), "--set", "support=2", "--output", str(out)]) == 0
+    bad = tmp_path / "bad.csv"
+    bad.write_text('"time","tip.x"\n0,0\n1,1\n')
+    assert exit_code(["simulate", str(fmu2d), "--input-file", str(bad)]) == 2
+    assert "not inputs: tip.x" in capsys.readouterr().err
+
+
+def test_the_process_exit_code_of_a_discard_run(fmu2d, tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = subprocess.run([sys.executable, "-m", "fmu_src.cli", "simulate", str(fmu2d),
+                          "--set", "node[9].F_y=1e30", "--quiet"], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 1, run.stderr
+    assert "at t = 0" in run.stderr or "from t = 0 s" in run.stderr
+
+
+def test_examples_are_listed(capsys):
+    assert exit_code(["examples"]) == 0
+    out = capsys.readouterr().out
+    assert "demo_fmu" in out and "pendulum" in out
