@@ -24,13 +24,15 @@ import numpy as np
 from . import model as model_mod
 from .attachments import resolve
 from .elements.plate import PlateElement, acm_shape_functions
+from .elements.triangle import TriangleElement
 from .mesh import Mesh, one_node
 from .validation import count, positive, vector
 
 EDGE_KINDS = ("free", "simply-supported", "clamped")
 NODE_KINDS = ("free", "pinned", "clamped")
 ELEMENTS = {"plate48": PlateElement(),
-            "plate36": PlateElement("plate36", 2, acm_shape_functions)}
+            "plate36": PlateElement("plate36", 2, acm_shape_functions),
+            "triangle27": TriangleElement()}
 _ALL = (0, 1, 2)
 
 
@@ -231,8 +233,9 @@ def rectangular_plate(element: str, *, length, width, thickness, nx, ny, youngs_
 
     Parameters
     ----------
-    element : {"plate48", "plate36"}
-        The 48-DOF bicubic Hermite (BFS) or the 36-DOF 12-term (ACM) rectangle.
+    element : {"plate48", "plate36", "triangle27"}
+        The 48-DOF bicubic Hermite (BFS) or the 36-DOF 12-term (ACM) rectangle, or
+        the 27-DOF BCIZ triangle (each cell split along its (0, 0)-(a, b) diagonal).
     length, width : float
         Extent a along x and b along y [m], > 0.
     thickness : float
@@ -256,4 +259,9 @@ def rectangular_plate(element: str, *, length, width, thickness, nx, ny, youngs_
                             density, damping)
     mesh = rectangle_mesh(positive("length", length, "m"), positive("width", width, "m"),
                           int(nx), int(ny), vector("origin", origin, 3), elem.vectors_per_node)
+    if elem.nodes_per_element == 3:  # each cell into two triangles along its diagonal
+        c = mesh.connectivity
+        tri = np.stack((c[:, [0, 1, 2]], c[:, [0, 2, 3]]), axis=1).reshape(-1, 3)
+        mesh = PlateMesh(mesh.positions, mesh.vectors, tri, mesh.node_sets,
+                         np.repeat(mesh.sizes, 2, axis=0))
     return _build(elem, mesh, values, supports)

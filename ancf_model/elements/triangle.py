@@ -1,0 +1,106 @@
+"""Thin Kirchhoff ANCF triangle ``triangle27``: 3 nodes x (r, r_x, r_y), 27 DOF.
+
+Cubic shape functions in area coordinates ``L_i`` of the BCIZ triangle
+(Bazeley, Cheung, Irons & Zienkiewicz 1965), for corner ``i`` with the other
+corners ``j``, ``k``::
+
+    N_i   = L_i + L_i^2 L_j + L_i^2 L_k - L_i L_j^2 - L_i L_k^2
+    N_i^x = (x_j - x_i) (L_i^2 L_j + L_i L_j L_k / 2) + (x_k - x_i) (L_i^2 L_k + L_i L_j L_k / 2)
+    N_i^y = the same with y
+
+(for the nodal r, r_x, r_y).  Non-conforming (the normal slope jumps across
+edges).  The element uses a flat reference with Cartesian parameters and
+the plate law of :class:`~ancf_model.elements.plate.PlateElement`; a
+collapsed 5 x 5 Gauss rule (Duffy), exact to degree 8, integrates it.
+Derivatives come from the exact cubic polynomial of each shape function
+(fitted at the 10 points of the cubic lattice).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..quadrature import gauss_unit
+from .plate import N_GAUSS_1D, PlateElement
+
+#: cubic monomial exponents (p, q) of x^p y^q
+CUBIC = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
+
+
+def collapsed_rule():
+    """Barycentric points (n, 3) and weights (n,) summing to 1 (Duffy map of Gauss 5 x 5)."""
+    x, w = gauss_unit(N_GAUSS_1D)
+    xi, eta = np.meshgrid(x, x, indexing="ij")
+    wx, we = np.meshgrid(w, w, indexing="ij")
+    xi, eta = xi.ravel(), eta.ravel()
+    bary = np.stack((1 - xi, xi * (1 - eta), xi * eta), axis=1)
+    return bary, 2.0 * (wx * we).ravel() * xi
+
+
+def bciz(bary: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """The 9 shape-function values at barycentric points (n, 3), columns ``3 i + v``."""
+    cols = []
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        li, lj, lk = bary[:, i], bary[:, j], bary[:, k]
+        bubble = 0.5 * li * lj * lk
+        cols.append(li + li * li * lj + li * li * lk - li * lj * lj - li * lk * lk)
+        for axis in range(2):
+            dj, dk = corners[j, axis] - corners[i, axis], corners[k, axis] - corners[i, axis]
+            cols.append(dj * (li * li * lj + bubble) + dk * (li * li * lk + bubble))
+    return np.stack([cols[3 * i + v] for i in range(3) for v in range(3)], axis=1)
+
+
+def _monomials(x, y, dx, dy):
+    out = []
+    for p, q in CUBIC:
+        if p < dx or q < dy:
+            out.append(np.zeros_like(x))
+            continue
+        c = np.prod(np.arange(p - dx + 1, p + 1)) * np.prod(np.arange(q - dy + 1, q + 1))
+        out.append(c * x ** (p - dx) * y ** (q - dy))
+    return np.stack(out, axis=-1)
+
+
+def triangle_tables(corners: np.ndarray, bary: np.ndarray):
+    """Derivative tables of one triangle: (6, n, 9) for (x, y, xx, xy, yy, value)."""
+    centre, size = corners.mean(axis=0), np.ptp(corners, axis=0).max()
+    local = (corners - centre) / size
+    lattice = np.array([(a, b, 3 - a - b) for a in range(4) for b in range(4 - a)]) / 3.0
+    pts = lattice @ local
+    coef = np.linalg.solve(_monomials(pts[:, 0], pts[:, 1], 0, 0), bciz(lattice, corners))
+    xq = bary @ local
+    out = [(_monomials(xq[:, 0], xq[:, 1], dx, dy) @ coef) / size ** (dx + dy)
+           for dx, dy in ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (0, 0))]
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class TriangleElement(PlateElement):
+    """The 27-DOF BCIZ triangle (see the module docstring)."""
+
+    name: str = "triangle27"
+    vectors_per_node: int = 2
+    nodes_per_element = 3
+
+    @property
+    def element_dofs(self) -> int:
+        return 27
+
+    def quadrature(self):
+        return collapsed_rule()
+
+    def tables(self, mesh) -> dict:
+        """As :meth:`PlateElement.tables`, from each triangle's corner coordinates (x, y)."""
+        bary, w = self.quadrature()
+        per = np.array([triangle_tables(mesh.positions[c, :2], bary)
+                        for c in mesh.connectivity])              # (ne, 6, n, 9)
+        p = mesh.positions[mesh.connectivity][..., :2]           # (ne, 3, 2)
+        e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+        area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+        ne = per.shape[0]
+        G = np.ascontiguousarray(per[:, :5].reshape(ne, -1, 9))
+        index = (3 * mesh.connectivity[:, :, None] + np.arange(3)).reshape(-1, 9)
+        return dict(G=G, Gt=np.ascontiguousarray(np.swapaxes(G, 1, 2)),
+                    Db=np.ascontiguousarray(np.swapaxes(per[:, :5], 1, 2)), S=per[:, 5],
+                    w=w[None] * area[:, None], element_index=index, G_dyn=None,
+                    G_dyn_t=None)
