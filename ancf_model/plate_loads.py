@@ -1,0 +1,101 @@
+"""Surface and edge loads of rectangular plate elements.
+
+* ``pressure`` [Pa]: a follower pressure on the current normal,
+  ``f = int p S^T (r_x x r_y) dx dy`` over the parameter rectangle
+  (``r_x x r_y dx dy`` is the current area element times the normal ``n``,
+  so positive ``p`` pushes along ``+n``); it depends on ``q``, and its
+  derivative :func:`pressure_blocks` enters the tangent (not symmetric).
+* ``edge_loads`` [N/m]: a dead load per unit reference edge length on an
+  edge (``"left"``, ``"right"``, ``"bottom"``, ``"top"``), mapped to nodal
+  vectors by :func:`edge_map` (``int S^T |r_s0| ds`` along the edge).
+"""
+import numpy as np
+
+from . import assembly
+from .quadrature import gauss_unit
+
+#: Gauss points along an edge
+N_EDGE = 5
+#: edge -> (parameter fixed, its value, corner indices of the element on that edge)
+EDGES = {"left": (0, 0.0, (0, 3)), "right": (0, 1.0, (1, 2)),
+         "bottom": (1, 0.0, (0, 1)), "top": (1, 1.0, (3, 2))}
+
+
+def _rectangles(model):
+    if model.element.parametric_dim != 2 or model.element.nodes_per_element != 4:
+        raise ValueError(f"pressure and edge loads need a rectangular plate element "
+                         f"(plate48, plate36), got {model.element.name}")
+
+
+def edge_map(model, edge: str) -> np.ndarray:
+    """``(n_dof, 3)``: a dead load per unit reference length [N/m] on ``edge`` -> forces."""
+    _rectangles(model)
+    if edge not in EDGES:
+        raise ValueError(f"edge must be one of {tuple(EDGES)}, got {edge!r}")
+    fixed, value, corners = EDGES[edge]
+    on_edge = set(int(n) for n in model.mesh.node_sets[edge])
+    conn = model.mesh.connectivity
+    elements = [e for e in range(conn.shape[0])
+                if all(int(conn[e, c]) in on_edge for c in corners)]
+    s, w = gauss_unit(N_EDGE)
+    pts = np.stack((np.full_like(s, value), s), 1) if fixed == 0 \
+        else np.stack((s, np.full_like(s, value)), 1)
+    out = np.zeros((model.n_dof, 3))
+    q0 = model.q0.reshape(-1, 3)
+    nv = model.element.vectors_per_node + 1
+    for e in elements:
+        a, b = model.mesh.sizes[e]
+        shape = model.element.shapes(pts[:, 0], pts[:, 1], a, b, 0, 0)            # (n, m)
+        along = model.element.shapes(pts[:, 0], pts[:, 1], a, b,
+                                     1 if fixed == 1 else 0, 1 if fixed == 0 else 0)
+        rows = nv * conn[e][:, None] + np.arange(nv)
+        tangent = along @ q0[rows.ravel()]                                          # (n, 3)
+        ds = np.sqrt(np.sum(tangent * tangent, 1)) * w * (b if fixed == 0 else a)    # [m]
+        ints = shape.T @ ds                                                          # (m,)
+        for axis in range(3):
+            np.add.at(out[:, axis], 3 * rows.ravel() + axis, ints)
+    return out
+
+
+def _parameter_weights(model) -> np.ndarray:
+    """Quadrature weights times cell sizes (ne, n): the parameter area element."""
+    _, w = model.element.quadrature()
+    return w[None] * np.prod(model.mesh.sizes, axis=1)[:, None]
+
+
+def _tangents(model, q):
+    x = model.G @ assembly.gather(model, q)
+    n = model.element.n_gauss
+    return x[:, :n], x[:, n:2 * n]
+
+
+def pressure_force(model, q: np.ndarray, pressure: float) -> np.ndarray:
+    """Generalized force (n_dof,) [N] of a follower pressure [Pa] at ``q``."""
+    _rectangles(model)
+    a1, a2 = _tangents(model, q)
+    normal = np.cross(a1, a2) * (pressure * _parameter_weights(model))[..., None]
+    fe = np.einsum("egi,egx->eix", model.S, normal)
+    return assembly.scatter(model, fe)
+
+
+def pressure_blocks(model, q: np.ndarray, pressure: float) -> np.ndarray:
+    """``d f / d q`` per element (ne, n_e, n_e) of :func:`pressure_force`.
+
+    ``d(a1 x a2) = -[a2]x da1 + [a1]x da2`` with ``a1 = S_x e``, ``a2 = S_y e``.
+    """
+    _rectangles(model)
+    a1, a2 = _tangents(model, q)
+    pw = pressure * _parameter_weights(model)
+    sx, sy = model.Db[:, :, 0], model.Db[:, :, 1]                    # (ne, n, m)
+    skew = _skew
+    block = (np.einsum("egi,egxy,egj->eixjy", model.S, -skew(a2) * pw[..., None, None], sx)
+             + np.einsum("egi,egxy,egj->eixjy", model.S, skew(a1) * pw[..., None, None], sy))
+    ne, m = model.S.shape[0], model.S.shape[2]
+    return block.reshape(ne, 3 * m, 3 * m)
+
+
+def _skew(v):
+    z = np.zeros(v.shape[:-1])
+    return np.stack((np.stack((z, -v[..., 2], v[..., 1]), -1),
+                     np.stack((v[..., 2], z, -v[..., 0]), -1),
+                     np.stack((-v[..., 1], v[..., 0], z), -1)), -2)

@@ -1,0 +1,68 @@
+"""Plate surface and edge loads (``ancf_model.plate_loads``).
+
+References: finite differences of the follower pressure's force (its load
+stiffness), the resultants of uniform loads (pressure x area, line load x
+edge length, on flat and polar references).
+"""
+import numpy as np
+import pytest
+
+import ancf_model as am
+from ancf_model import assembly, plate_loads
+
+
+def strip(element="plate48"):
+    return am.rectangular_plate(element, length=0.6, width=0.3, thickness=0.02, nx=2, ny=2,
+                                youngs_modulus=1e7, poisson_ratio=0.3, density=1000.0)
+
+
+def resultant(model, f):
+    return f.reshape(model.n_nodes, -1, 3)[:, 0].sum(axis=0)
+
+
+@pytest.mark.parametrize("element", ["plate48", "plate36"])
+def test_pressure_stiffness_matches_finite_differences(element):
+    model = strip(element)
+    q = model.q0 + 0.05 * np.random.default_rng(0).standard_normal(model.n_dof)
+    k = assembly.full_csr(model, plate_loads.pressure_blocks(model, q, 500.0)).toarray()
+    h = 1e-6
+    for j in range(0, model.n_dof, 5):
+        dq = np.zeros(model.n_dof)
+        dq[j] = h
+        fd = (plate_loads.pressure_force(model, q + dq, 500.0)
+              - plate_loads.pressure_force(model, q - dq, 500.0)) / (2 * h)
+        # the force is quadratic in q: central differences are exact up to round-off
+        # (1e-16 |f| / h ~ 1e-9 of the 60 N/m entries)
+        np.testing.assert_allclose(fd, k[:, j], rtol=0, atol=1e-7 * np.abs(k).max())
+
+
+def test_uniform_loads_have_the_right_resultants():
+    model = strip()
+    # flat reference: p n dA sums to p times the area along +z, to round-off
+    np.testing.assert_allclose(resultant(model, plate_loads.pressure_force(model, model.q0,
+                                                                           500.0)),
+                               (0.0, 0.0, 500.0 * 0.18), atol=1e-12)
+    for edge, length in (("left", 0.3), ("right", 0.3), ("bottom", 0.6), ("top", 0.6)):
+        f = plate_loads.edge_map(model, edge) @ np.array([1.0, -2.0, 10.0])
+        np.testing.assert_allclose(resultant(model, f), np.array([1.0, -2.0, 10.0]) * length,
+                                   rtol=1e-13)
+
+
+def test_edge_load_on_an_arc_uses_the_reference_arc_length():
+    model = am.mapped_plate("plate48", lambda u, v: np.stack((u * np.cos(v), u * np.sin(v),
+                                                               0 * u), -1),
+                            u=(0.5, 1.0), v=(0.0, np.pi / 2), nu=4, nv=4, thickness=0.01,
+                            youngs_modulus=1e7, poisson_ratio=0.3, density=1.0)
+    f = plate_loads.edge_map(model, "right") @ np.array([0.0, 0.0, 1.0])
+    # the quarter circle of radius 1 as interpolated by 4 cubic Hermite elements: its
+    # length is pi/2 to O(h^4), measured 3.3e-5 relative
+    assert resultant(model, f)[2] == pytest.approx(np.pi / 2, rel=1e-4)
+
+
+def test_loads_on_other_elements_are_refused():
+    model = am.rectangular_plate("triangle27", length=1.0, width=1.0, thickness=0.01, nx=2,
+                                 ny=2, youngs_modulus=1e7, poisson_ratio=0.3, density=1.0)
+    with pytest.raises(ValueError, match="rectangular plate"):
+        plate_loads.edge_map(model, "right")
+    with pytest.raises(ValueError, match="edge must be"):
+        plate_loads.edge_map(strip(), "front")
