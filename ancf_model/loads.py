@@ -15,8 +15,18 @@ Generalized external force ``Q_ext(t, q) = Q_g + Q_p + P F(t) + Q_T(q)``:
 Nodal loads are given as a dict ``node -> value`` (0-based; negative
 indices count from the end of the node list, -1 the tip of a chain),
 an array (n_nodes, dim) (torques in 2D: (n_nodes,)) or ``None``.
+
+What the solvers see (:class:`Loading`): the nodal load values at a time
+(:class:`NodalLoads`, opaque to them), the part of ``Q_ext`` independent of
+``q`` (:meth:`Loading.independent_force`, gravity apart) and the part that
+depends on ``q`` with its derivative (:meth:`Loading.dependent_force`,
+:meth:`Loading.dependent_stiffness`: the torques today, follower loads
+later).  No solver names a kind of load.
 """
+from typing import NamedTuple, Optional
+
 import numpy as np
+import scipy.sparse as sp
 
 from .dofs import slope_dofs
 
@@ -93,6 +103,42 @@ def torque_stiffness(model, q: np.ndarray, torques: np.ndarray):
     return blocks
 
 
+class NodalLoads(NamedTuple):
+    """Nodal load values at one time.
+
+    Attributes
+    ----------
+    forces : ndarray, shape (n_nodes, dim)
+        Nodal forces [N].
+    torques : ndarray, shape (n_nodes,) in 2D, (n_nodes, 3) in 3D
+        Nodal torques [N m].
+    """
+
+    forces: np.ndarray
+    torques: np.ndarray
+
+
+class StepLoads(NamedTuple):
+    """The loads of one time step at ``t_{n+1-alpha}`` (:meth:`Loading.step`).
+
+    Attributes
+    ----------
+    values : NodalLoads
+        The averaged nodal loads.
+    applied : ndarray, shape (n_dof,), or None
+        The applied force independent of ``q``, gravity apart [N] (None if zero).
+    external : ndarray, shape (n_dof,)
+        The external force independent of ``q``, gravity included [N].
+    dependent : bool
+        Whether a ``q``-dependent force (:meth:`Loading.dependent_force`) acts.
+    """
+
+    values: NodalLoads
+    applied: Optional[np.ndarray]
+    external: np.ndarray
+    dependent: bool
+
+
 class Loading:
     """All external loads of one analysis.
 
@@ -118,6 +164,7 @@ class Loading:
         self._torques_fn = torques if callable(torques) else None
         self.forces = self._nodal_forces(None if callable(forces) else forces)
         self.torques = self._nodal_torques(None if callable(torques) else torques)
+        self._step_cache = None
 
     @property
     def time_dependent(self) -> bool:
@@ -136,18 +183,71 @@ class Loading:
         self._forces_fn = None
         self.forces = self._nodal_forces(forces)
 
-    def nodal_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Nodal forces (n_nodes, dim) and torques at time ``t``."""
+    def hold(self, values: NodalLoads) -> None:
+        """Hold ``values`` as the constant nodal loads; time functions stay in force."""
+        self.forces, self.torques = values
+
+    @property
+    def held(self) -> NodalLoads:
+        """The constant nodal loads (what time functions, if any, replace)."""
+        return NodalLoads(self.forces, self.torques)
+
+    def nodal_at(self, t: float) -> NodalLoads:
+        """Nodal forces (n_nodes, dim) [N] and torques [N m] at time ``t`` [s]."""
         f = self._nodal_forces(self._forces_fn(t)) if self._forces_fn else self.forces
         m = self._nodal_torques(self._torques_fn(t)) if self._torques_fn else self.torques
-        return f, m
+        return NodalLoads(f, m)
 
-    def force_part(self, forces: np.ndarray) -> np.ndarray:
-        """Line load plus nodal forces (n_nodes, dim) as a generalized force."""
+    def independent_force(self, values: NodalLoads) -> np.ndarray:
+        """The applied force of ``values`` independent of ``q`` (n_dof,) [N], no gravity:
+        the line load plus the nodal forces."""
         out = self.line_force.copy()
-        out.reshape(self.model.n_nodes, -1, self.model.dim)[:, 0] += forces
+        out.reshape(self.model.n_nodes, -1, self.model.dim)[:, 0] += values.forces
         return out
 
-    def applied(self, q: np.ndarray, forces: np.ndarray, torques: np.ndarray) -> np.ndarray:
-        """External force other than gravity, for given nodal loads, at ``q``."""
-        return self.force_part(forces) + torque_force(self.model, q, torques)
+    @staticmethod
+    def depends_on_q(values: NodalLoads) -> bool:
+        """Whether ``values`` include a load that depends on ``q`` (a torque)."""
+        return bool(values.torques.any())
+
+    def dependent_force(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:
+        """The applied force of ``values`` that depends on ``q`` (n_dof,) [N, N m]:
+        the torques' (:func:`torque_force`)."""
+        return torque_force(self.model, q, values.torques)
+
+    def dependent_stiffness(self, q: np.ndarray, values: NodalLoads):
+        """``d(dependent_force)/dq`` (n_dof, n_dof) as a CSR matrix [N/m, N m], or None
+        when no ``q``-dependent load acts (unsymmetric under 3D torques)."""
+        blocks = torque_stiffness(self.model, q, values.torques)
+        if not blocks:
+            return None
+        rows = np.concatenate([np.repeat(i, i.size) for i, _ in blocks])
+        cols = np.concatenate([np.tile(i, i.size) for i, _ in blocks])
+        vals = np.concatenate([b.ravel() for _, b in blocks])
+        n = self.model.n_dof
+        return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+
+    def applied(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:
+        """External force other than gravity (n_dof,) [N], for ``values``, at ``q``."""
+        return self.independent_force(values) + self.dependent_force(q, values)
+
+    def step(self, earlier: NodalLoads, later: NodalLoads, alpha: float) -> StepLoads:
+        """The loads of a time step, averaged as ``(1 - alpha) later + alpha earlier``.
+
+        ``earlier``, ``later`` are the nodal loads at the step's start and end.  Cached
+        while both are the same arrays as at the last call (constant loads), with
+        the same ``alpha``.
+        """
+        key, cache = (*earlier, *later), self._step_cache
+        if cache is not None and cache[2] == alpha and len(cache[0]) == len(key) \
+                and all(x is y for x, y in zip(cache[0], key)):
+            return cache[1]
+        if all(x is y for x, y in zip(earlier, later)):
+            mean = later
+        else:
+            mean = NodalLoads(*((1 - alpha) * b + alpha * a for a, b in zip(earlier, later)))
+        applied = self.independent_force(mean)
+        out = StepLoads(mean, applied if applied.any() else None,
+                        self.gravity_force + applied, self.depends_on_q(mean))
+        self._step_cache = (key, out, alpha)
+        return out

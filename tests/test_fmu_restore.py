@@ -5,8 +5,8 @@ The state of an instance is one ``states.FmuState``; its snapshot holds the appl
 forces once (in the integrator state, as ``GeneralizedAlpha.get_state`` writes them).
 Restoring reuses the instance's runtime when its parameters are the state's
 (``GeneralizedAlpha.set_state``); otherwise it builds only the model and keeps the checked
-integrator state: no ``GeneralizedAlpha`` is made, so no initial accelerations are
-solved, until a step or an output needs the integrator.
+integrator state: no ``GeneralizedAlpha`` is made until a step or an output needs the
+integrator, and then ``GeneralizedAlpha.from_state`` solves no initial accelerations.
 """
 import json
 
@@ -103,6 +103,14 @@ def test_a_restored_runtime_continues_bit_identically(solves):
             assert rt.advance(k * 1e-3, LOAD)[0]
     assert _same(restored.get_state(), source.runtime.get_state())
     assert restored.output(0) == source.runtime.output(0)
+
+
+def test_the_first_step_of_a_restored_runtime_solves_no_initial_accelerations(solves):
+    snapshot = codec.decode(_source().snapshot(IDENTITY).to_bytes())
+    restored = _restore(snapshot, states.FmuState(dict(DEFAULTS), [0.0] * N_INPUTS))
+    solves.clear()
+    assert restored.runtime.advance(0.011, LOAD)[0]  # GeneralizedAlpha.from_state
+    assert solves == [] and restored.runtime.time == 0.011
 
 
 def test_outputs_of_a_restored_state_are_the_saved_ones():

@@ -1,5 +1,9 @@
-"""Complete integrator state as plain data (no pickle), and its validation.
+"""The format of an integrator state (no pickle), its validation and (de)serialization.
 
+The stepper exports and imports its complete state as plain data
+(``GeneralizedAlpha.export_state`` / ``import_state``); this module only adds
+the format's header (``format``, ``element``, ``n_dof``), flattens the arrays
+(an absent ``factor_q`` is empty) and checks a state before it is imported.
 The dictionary holds only numbers, strings and 1-D float arrays, so it can
 be written as JSON or raw floats; restoring it never executes anything.
 Restoring recomputes the factorization of the iteration matrix from the
@@ -18,16 +22,16 @@ import math
 
 import numpy as np
 
-from ..state import State
 from ..validation import count, shown
 from . import timegrid
 
 FORMAT = "ancf_model.GeneralizedAlpha/1"
 _VECTORS = ("q", "v", "a")
-_COUNTERS = ("n_steps", "n_newton", "n_factorizations", "n_rejected")
+#: the stepper's counters
+COUNTERS = ("n_steps", "n_newton", "n_factorizations", "n_rejected")
 #: every field of a state, exactly what :func:`get_state` writes
 FIELDS = frozenset(("format", "element", "n_dof", *_VECTORS, "work", "forces", "torques",
-                    "factor_q", "t", "factor_h", "h_max", "rho_inf", *_COUNTERS))
+                    "factor_q", "t", "factor_h", "h_max", "rho_inf", *COUNTERS))
 #: largest counter accepted: a signed 64-bit integer (2**63 steps would take aeons)
 _MAX_COUNT = 2**63 - 1
 #: largest factor_h relative to h_max: steps are at most h_max (1 + 1e-9) long
@@ -43,16 +47,12 @@ def get_state(integ) -> dict:
     the next step is due to refactor), so that a restored stepper refactors just as
     the original does.
     """
-    s = integ.state
-    _, forces, torques = integ._loads_now
-    held = integ._factor is not None and integ._factor_q is not None
-    return {"format": FORMAT, "element": integ.model.element.name,
-            "n_dof": integ.model.n_dof, "t": s.t, "q": s.q.copy(), "v": s.v.copy(),
-            "a": s.a.copy(), "work": integ.work, "forces": np.ravel(forces).copy(),
-            "torques": np.ravel(torques).copy(),
-            "factor_q": integ._factor_q.copy() if held else np.zeros(0),
-            "factor_h": integ._factor_h if held else 0.0, "h_max": integ.h_max,
-            "rho_inf": integ.rho_inf, **{k: getattr(integ, k) for k in _COUNTERS}}
+    out = {"format": FORMAT, "element": integ.model.element.name, "n_dof": integ.model.n_dof}
+    for key, value in integ.export_state().items():
+        if value is None:
+            value = np.zeros(0)
+        out[key] = np.ravel(value) if isinstance(value, np.ndarray) else value
+    return out
 
 
 def _array(d, key, size):
@@ -125,33 +125,10 @@ def parse_state(model, d) -> dict:
         out["factor_h"] = _scalar(d, "factor_h", low, high,
                                   f"in [{low:.6g}, {high:.6g}] s (1e-12 to 1 + 1e-3 times "
                                   "h_max) when factor_q is given")
-    out.update({k: _count(d, k) for k in _COUNTERS})
+    out.update({k: _count(d, k) for k in COUNTERS})
     return out
 
 
 def restore(integ, data) -> None:
     """Restore ``integ`` from :func:`get_state` data; nothing changes if refused."""
-    d = parse_state(integ.model, data)
-    factor = None
-    if d["factor_q"] is not None:
-        saved = (integ._factor, integ._factor_q, integ._factor_h, integ.n_factorizations,
-                 integ.rho_inf)
-        integ.rho_inf = d["rho_inf"]  # the factor depends on it
-        try:
-            integ._factorize(d["factor_q"], d["factor_h"])
-            factor = integ._factor
-        except (np.linalg.LinAlgError, ArithmeticError, FloatingPointError) as err:
-            raise ValueError(f"state fields factor_q, factor_h give no usable iteration "
-                             f"matrix ({type(err).__name__}: {err})") from None
-        finally:
-            (integ._factor, integ._factor_q, integ._factor_h, integ.n_factorizations,
-             integ.rho_inf) = saved
-    integ._factor, integ._factor_q, integ._factor_h = factor, d["factor_q"], d["factor_h"]
-    integ.h_max, integ.rho_inf, integ.work = d["h_max"], d["rho_inf"], d["work"]
-    # the constant loads; time functions forces(t), torques(t) stay (module docstring)
-    integ.loading.forces, integ.loading.torques = d["forces"], d["torques"]
-    integ.state = State(d["t"], d["q"], d["v"], d["a"])
-    integ._loads_now = (d["t"], d["forces"], d["torques"])
-    for k in _COUNTERS:
-        setattr(integ, k, d[k])
-    integ.status, integ.message = "running", None
+    integ.import_state(parse_state(integ.model, data))

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from .. import constraints, system
-from ..loads import Loading, torque_force
+from ..loads import Loading
 from ..state import State
 from ..validation import count, finite_array, positive
 from . import linear, timegrid
@@ -95,6 +95,28 @@ class GeneralizedAlpha(StateAccess):
     def __init__(self, model, h_max=1e-4, rho_inf=1.0, gravity=None, forces=None,
                  torques=None, distributed=None, t0=0.0, q0=None, v0=None,
                  newton_tol=1e-10, max_iter=20, max_halvings=10):
+        self._configure(model, (h_max, rho_inf, newton_tol, max_iter, max_halvings), t0,
+                        (gravity, forces, torques, distributed))
+        q = finite_array("q0", model.q0 if q0 is None else q0, model.n_dof)
+        q = model.expand(model.project(q))
+        v = model.lift(model.project(finite_array(
+            "v0", np.zeros(model.n_dof) if v0 is None else v0, model.n_dof), fixed=False))
+        drive = constraints.motion(model, float(t0)) if model.prescribed else None
+        if drive is not None:
+            q[model.prescribed_dofs], v[model.prescribed_dofs] = drive[0], drive[1]
+        self._factor, self._factor_q, self._factor_h = None, None, 0.0
+        self._loads_now = (float(t0), self.loading.nodal_at(float(t0)))
+        self.state = State(float(t0), q, v, self._initial_acceleration(q, v, drive))
+        self.work = 0.0
+        self.status, self.message = "running", None
+        self.n_steps = self.n_newton = self.n_factorizations = self.n_rejected = 0
+
+    def _configure(self, model, settings, t0, loads) -> None:
+        """Check and set what a state does not hold: the model, ``settings`` (``h_max,
+        rho_inf, newton_tol, max_iter, max_halvings``) and the ``loads`` (``gravity,
+        forces, torques, distributed``); ``t0`` is checked, in the order of the
+        constructor's arguments."""
+        h_max, rho_inf, newton_tol, max_iter, max_halvings = settings
         self.model = model
         self.h_max = positive("h_max", h_max, "s")
         if not isinstance(rho_inf, (int, float, np.floating)) or not 0.0 <= rho_inf <= 1.0:
@@ -105,53 +127,39 @@ class GeneralizedAlpha(StateAccess):
         self.max_halvings = count("max_halvings", max_halvings, 0)
         if not math.isfinite(float(t0)):
             raise ValueError(f"t0 must be finite [s], got {t0!r}")
-        self.loading = Loading(model, gravity, forces, torques, distributed)
+        self.loading = Loading(model, *loads)
         self._mass_band = system.reduced(model, system.mass_blocks(model))
-        q = finite_array("q0", model.q0 if q0 is None else q0, model.n_dof)
-        q = model.expand(model.project(q))
-        v = model.lift(model.project(finite_array(
-            "v0", np.zeros(model.n_dof) if v0 is None else v0, model.n_dof), fixed=False))
-        drive = constraints.motion(model, float(t0)) if model.prescribed else None
-        if drive is not None:
-            q[model.prescribed_dofs], v[model.prescribed_dofs] = drive[0], drive[1]
-        self._factor, self._factor_q, self._factor_h = None, None, 0.0
-        self._load_cache = None
-        self._loads_now = (float(t0),) + self.loading.nodal_at(float(t0))
-        self.state = State(float(t0), q, v, self._initial_acceleration(q, v, drive))
-        self.work = 0.0
-        self.status, self.message = "running", None
-        self.n_steps = self.n_newton = self.n_factorizations = self.n_rejected = 0
+        self._damped = system.damped(model)  # the model is frozen: asked once, not per step
 
     def _initial_acceleration(self, q, v, drive):
         """Accelerations that balance the loads at rest of the free coordinates
         (``drive``: the prescribed ``q, v, a`` or None)."""
-        _, f, m = self._loads_now
         acc = np.zeros_like(q)
         if drive is not None:
             acc[self.model.prescribed_dofs] = drive[2]
-        r = self._balance(q, v, acc, f, m)
+        r = self._balance(q, v, acc, self._loads_now[1])
         free = self.model.T @ linear.factorize(self.model, self._mass_band).solve(
             -self.model.reduce(r))
         return free if drive is None else acc + free
 
-    def _balance(self, q, v, acc, forces, torques):
-        """Full residual ``M acc + Q_int(q, v) - Q_ext(q)``."""
+    def _balance(self, q, v, acc, values):
+        """Full residual ``M acc + Q_int(q, v) - Q_ext(q)`` under the nodal loads ``values``."""
         mdl, ld = self.model, self.loading
         return (mdl.mass_matrix @ acc + system.internal_force(mdl, q, v)
-                - ld.gravity_force - ld.applied(q, forces, torques))
+                - ld.gravity_force - ld.applied(q, values))
 
-    def _dynamic_residual(self, nodal, v, ext, torques):
+    def _dynamic_residual(self, nodal, v, loads):
         """Residual ``r = M acc + Q_int - Q_ext`` at the averaged state (hot path).
 
-        ``nodal`` holds the averaged ``[q | acc]`` rows, ``ext`` the
-        torque-free external force; ``v`` (damping) and ``torques`` may be
-        None when they vanish.  (The sign convention of
+        ``nodal`` holds the averaged ``[q | acc]`` rows, ``loads`` the
+        :class:`~ancf_model.loads.StepLoads` of the step; ``v`` (damping) may
+        be None when it vanishes.  (The sign convention of
         :mod:`ancf_model.elements.base`; Newton solves ``S dz = -r``.)
         """
         mdl = self.model
-        r = system.dynamic_residual(mdl, nodal, v) - ext
-        if torques is not None:
-            r -= torque_force(mdl, nodal[:, :mdl.dim].ravel(), torques)
+        r = system.dynamic_residual(mdl, nodal, v) - loads.external
+        if loads.dependent:
+            r -= self.loading.dependent_force(nodal[:, :mdl.dim].ravel(), loads.values)
         return r
 
     @property
@@ -162,23 +170,28 @@ class GeneralizedAlpha(StateAccess):
     def set_forces(self, forces) -> None:
         """Hold nodal forces (dict or (n_nodes, dim) array) [N] constant from now on."""
         self.loading.set_forces(forces)
-        self._loads_now = (self.state.t, self.loading.forces, self._loads_now[2])
+        self._loads_now = (self.state.t, self._loads_now[1]._replace(forces=self.loading.forces))
 
     def _loads_at(self, t):
+        """The nodal loads (:class:`~ancf_model.loads.NodalLoads`) at ``t`` [s]."""
         if self._loads_now[0] == t and not self.loading.time_dependent:
-            return self._loads_now[1:]
+            return self._loads_now[1]
         return self.loading.nodal_at(t)
 
-    def _factorize(self, q, h):
-        am, af, gamma, beta = coefficients(self.rho_inf)
+    def _iteration_factor(self, q, h, rho_inf):
+        """Factorization of the iteration matrix at ``q`` for the step ``h`` [s]."""
+        am, af, gamma, beta = coefficients(rho_inf)
         mdl = self.model
         # d(residual)/dq_{n+1} = (1 - af) S: factored so that dz = (...)^-1 (-r)
         ab = (1.0 - am) / (beta * h * h) * self._mass_band
         ab = ab + (1.0 - af) * system.reduced(mdl, system.stiffness_blocks(mdl, q))
-        if system.damped(mdl):
+        if self._damped:
             ce = system.damping_blocks(mdl, q)
             ab = ab + (1.0 - af) * gamma / (beta * h) * system.reduced(mdl, ce)
-        self._factor = linear.factorize(mdl, ab)
+        return linear.factorize(mdl, ab)
+
+    def _factorize(self, q, h):
+        self._factor = self._iteration_factor(q, h, self.rho_inf)
         self._factor_q, self._factor_h = q.copy(), h
         self.n_factorizations += 1
 
@@ -201,15 +214,14 @@ class GeneralizedAlpha(StateAccess):
         inputs = self._inputs_at(t_new)
         if inputs is None:
             return False
-        f_1, m_1, drive = inputs
-        f_m, m_m, applied, ext = self._step_loads(s.t, f_1, m_1, af)
-        torques = m_m if m_m.any() else None
+        values, drive = inputs
+        loads = self.loading.step(self._loads_at(s.t), values, af)
         pred = h * s.v + (0.5 * h * h) * s.a       # q_{n+1} - q_n, constant acceleration
-        vm0 = s.v + ((1 - af) * h) * s.a if system.damped(mdl) else None
+        vm0 = s.v + ((1 - af) * h) * s.a if self._damped else None
         qm0, am0 = s.q + (1 - af) * pred, s.a
         if drive is not None:
             am0 = constraints.averages(mdl, s, drive, qm0, vm0, am, af)
-        u, nodal = self._newton(h, qm0, vm0, am0, ext, torques)
+        u, nodal = self._newton(h, qm0, vm0, am0, loads)
         if u is None:
             return False
         total, qm = pred + u, nodal[:, :mdl.dim].ravel()
@@ -218,23 +230,23 @@ class GeneralizedAlpha(StateAccess):
             p = mdl.prescribed_dofs
             total[p] = drive[0] - s.q[p]
             vm = None if vm0 is None else vm0 + ((1 - af) * gamma / (beta * h)) * u
-            work = float(self._dynamic_residual(nodal, vm, ext, torques)[p] @ total[p])
-        work += float(applied @ total) if applied is not None else 0.0
-        if torques is not None:
-            work += float(torque_force(mdl, qm, torques) @ total)
+            work = float(self._dynamic_residual(nodal, vm, loads)[p] @ total[p])
+        work += float(loads.applied @ total) if loads.applied is not None else 0.0
+        if loads.dependent:
+            work += float(self.loading.dependent_force(qm, loads.values) @ total)
         cq, cv = 1.0 / (beta * h * h), gamma / (beta * h)
         q1, v1, a1 = s.q + total, s.v + h * s.a + cv * u, s.a + cq * u
         if drive is not None:  # exactly the prescribed values, not Newmark's
             for x, value in zip((q1, v1, a1), drive):
                 x[mdl.prescribed_dofs] = value
-        self._accept(t_new, q1, v1, a1, f_1, m_1, work)
+        self._accept(t_new, q1, v1, a1, values, work)
         return True
 
     def _inputs_at(self, t):
         """Nodal loads and prescribed motion (or None) at ``t``; None with
         ``message`` set when a time function returns a bad value."""
         try:
-            f, m = self._loads_at(t)
+            values = self._loads_at(t)
         except ValueError as err:  # a load callable returned a bad value
             self.message = f"loads at t = {t:.9g} s are invalid: {err}"
             return None
@@ -243,9 +255,9 @@ class GeneralizedAlpha(StateAccess):
         except ValueError as err:  # a prescribed-motion function returned a bad value
             self.message = f"prescribed motion at t = {t:.9g} s is invalid: {err}"
             return None
-        return f, m, drive
+        return values, drive
 
-    def _newton(self, h, qm0, vm0, am0, ext, torques):
+    def _newton(self, h, qm0, vm0, am0, loads):
         """Modified Newton iterations of one step from the predictor.
 
         ``qm0``, ``vm0`` are the alpha-averaged predicted coordinates and
@@ -270,7 +282,7 @@ class GeneralizedAlpha(StateAccess):
                 if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
                     self._factorize(nodal[:, :d].ravel(), h)
                     fresh, prev = True, None
-                r = self._dynamic_residual(nodal, vm, ext, torques)
+                r = self._dynamic_residual(nodal, vm, loads)
                 # -solve(r) == solve(-r) bit for bit: IEEE rounding is sign-symmetric
                 dz = -self._factor.solve(r[free] if free is not None else mdl.reduce(r))
             except np.linalg.LinAlgError as err:
@@ -302,32 +314,11 @@ class GeneralizedAlpha(StateAccess):
         self.message = f"Newton did not converge at t = {s.t:.9g} s with step {h:.3g} s"
         return None, None
 
-    def _accept(self, t_new, q1, v1, a1, f_1, m_1, work):
+    def _accept(self, t_new, q1, v1, a1, values, work):
         self.work += work
         self.state = State(t_new, q1, v1, a1)
-        self._loads_now = (t_new, f_1, m_1)
+        self._loads_now = (t_new, values)
         self.n_steps += 1
-
-    def _step_loads(self, t, f_1, m_1, af):
-        """Averaged nodal loads of a step and the resulting constant forces.
-
-        Returns ``f_m, m_m`` (nodal forces, torques at ``t_{n+1-alpha_f}``),
-        the generalized applied force without gravity and the total
-        torque-free external force.  Cached while the loads do not change.
-        """
-        f_n, m_n = self._loads_at(t)
-        key = (f_n, m_n, f_1, m_1)
-        cache = self._load_cache
-        if cache is not None and cache[2] == af and all(x is y for x, y in zip(cache[0], key)):
-            return cache[1]
-        if f_n is f_1 and m_n is m_1:
-            f_m, m_m = f_1, m_1
-        else:
-            f_m, m_m = (1 - af) * f_1 + af * f_n, (1 - af) * m_1 + af * m_n
-        applied = self.loading.force_part(f_m)
-        out = (f_m, m_m, applied if applied.any() else None, self.loading.gravity_force + applied)
-        self._load_cache = (key, out, af)
-        return out
 
     def _advance(self, t_end, depth, h_min) -> bool:
         if self._attempt(t_end):

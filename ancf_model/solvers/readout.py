@@ -1,11 +1,15 @@
 """What a stepper exposes of its state: positions, energies, reactions, checkpoints.
 
 A mixin of :class:`ancf_model.GeneralizedAlpha`; it needs ``model``,
-``state``, ``loading``, ``work``, ``_balance`` and ``_loads_at``.
+``state``, ``loading``, ``work``, ``_balance``, ``_loads_at`` and, for
+the state as data, ``_configure``, ``_iteration_factor`` and the private
+attributes of the iteration-matrix factorization and the held loads.
 """
 import numpy as np
 
+from ..loads import NodalLoads
 from ..postprocess import energies, reaction_moments, reactions
+from ..state import State
 from . import checkpoint
 
 
@@ -48,7 +52,7 @@ class StateAccess:
         :func:`ancf_model.postprocess.reaction_moments`).
         """
         s = self.state
-        r = self._balance(s.q, s.v, s.a, *self._loads_at(s.t))
+        r = self._balance(s.q, s.v, s.a, self._loads_at(s.t))
         forces = reactions(self.model, r)
         return (forces, reaction_moments(self.model, s.q, r)) if moments else forces
 
@@ -66,3 +70,70 @@ class StateAccess:
         ``q, v, a`` hold their values at the saved time.
         """
         checkpoint.restore(self, data)
+
+    def export_state(self) -> dict:
+        """The complete internal state as plain data: private copies, no format.
+
+        Keys, in this order: ``t`` [s]; ``q``, ``v``, ``a`` (n_dof,); ``work`` [J]; the
+        nodal loads held at ``t`` (the fields of :class:`~ancf_model.loads.NodalLoads`:
+        ``forces`` (n_nodes, dim) [N], ``torques`` [N m]); ``factor_q`` (n_dof,), the
+        point of the held factorization of the iteration matrix, or None while none is
+        held (also when the next step is due to refactor), and ``factor_h`` [s] (0 with
+        None); ``h_max`` [s], ``rho_inf``; the counters ``n_steps``, ``n_newton``,
+        ``n_factorizations``, ``n_rejected``.  :meth:`import_state` takes it back;
+        :meth:`get_state` adds the format and flattens it.
+        """
+        s, (t, values) = self.state, self._loads_now
+        held = self._factor is not None and self._factor_q is not None
+        out = {"t": s.t, "q": s.q.copy(), "v": s.v.copy(), "a": s.a.copy(), "work": self.work}
+        out.update((k, np.array(x, dtype=float)) for k, x in values._asdict().items())
+        out.update(factor_q=self._factor_q.copy() if held else None,
+                   factor_h=self._factor_h if held else 0.0, h_max=self.h_max,
+                   rho_inf=self.rho_inf)
+        out.update((k, getattr(self, k)) for k in checkpoint.COUNTERS)
+        return out
+
+    def import_state(self, data: dict) -> None:
+        """Take the internal state from ``data`` as :meth:`export_state` gives it (the
+        values not checked again: :func:`.checkpoint.parse_state` does that).
+
+        The factorization is recomputed at ``factor_q, factor_h``, so the stepper
+        continues bit-identically.  ValueError, and nothing changed, when that matrix
+        cannot be factored.  The loads become the constant loads; time functions stay.
+        """
+        factor = None
+        if data["factor_q"] is not None:
+            try:
+                factor = self._iteration_factor(data["factor_q"], data["factor_h"],
+                                                data["rho_inf"])
+            except (np.linalg.LinAlgError, ArithmeticError, FloatingPointError) as err:
+                raise ValueError(f"state fields factor_q, factor_h give no usable iteration "
+                                 f"matrix ({type(err).__name__}: {err})") from None
+        self._factor, self._factor_h = factor, data["factor_h"]
+        self._factor_q = None if factor is None else np.array(data["factor_q"], dtype=float)
+        self.h_max, self.rho_inf, self.work = data["h_max"], data["rho_inf"], data["work"]
+        values = NodalLoads(*(np.array(data[k], dtype=float) for k in NodalLoads._fields))
+        self.loading.hold(values)
+        self.state = State(data["t"], *(np.array(data[k], dtype=float) for k in "qva"))
+        self._loads_now = (data["t"], values)
+        for k in checkpoint.COUNTERS:
+            setattr(self, k, data[k])
+        self.status, self.message = "running", None
+
+    @classmethod
+    def from_state(cls, model, data: dict, *, gravity=None, forces=None, torques=None,
+                   distributed=None, newton_tol=1e-10, max_iter=20, max_halvings=10):
+        """A stepper of ``model`` continuing from :meth:`get_state` data.
+
+        Unlike the constructor followed by :meth:`set_state` it solves no initial
+        accelerations: ``t, q, v, a``, ``h_max``, ``rho_inf``, the held loads and the
+        counters are the state's.  The keyword arguments are the constructor's; time
+        functions ``forces(t)``, ``torques(t)`` define the loads after the state's time
+        (as with :meth:`set_state`).  ValueError if the data are malformed.
+        """
+        d = checkpoint.parse_state(model, data)
+        self = cls.__new__(cls)
+        self._configure(model, (d["h_max"], d["rho_inf"], newton_tol, max_iter, max_halvings),
+                        d["t"], (gravity, forces, torques, distributed))
+        self.import_state(d)
+        return self

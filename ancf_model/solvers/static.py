@@ -4,7 +4,8 @@ Solves ``T^T (Q_int(q) - lam Q_ext(q)) = 0`` for ``lam`` stepping from 0
 to 1.  Increments adapt: a failed increment is halved (up to
 ``max_cuts`` times), an easy one (few iterations) doubles the next.
 Each Newton step uses the analytic tangent ``K - lam dQ_ext/dq``
-(torques contribute a load stiffness).  Globalisation is by the load
+(the configuration-dependent loads, torques, contribute a load stiffness:
+:meth:`ancf_model.loads.Loading.dependent_stiffness`).  Globalisation is by the load
 increments: full Newton steps converge fastest for ANCF beams (a residual
 or energy line search stalls on the stiff axial terms after the first,
 linear-looking step), so a step is only shortened when it leads to a
@@ -39,7 +40,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import assembly, constraints, postprocess, system
-from ..loads import Loading, torque_stiffness
+from ..loads import Loading
 from ..validation import count, finite_array, positive
 from . import linear, stability
 
@@ -112,19 +113,20 @@ class StaticResult:
     reaction_moments: np.ndarray
 
 
+def _external(loading, q):
+    """``Q_ext(q)`` [N] of the (constant) loads, gravity included."""
+    return loading.gravity_force + loading.applied(q, loading.held)
+
+
 def _residual(model, loading, q, lam):
-    ext = loading.gravity_force + loading.applied(q, loading.forces, loading.torques)
-    return model.reduce(system.internal_force(model, q) - lam * ext)
+    return model.reduce(system.internal_force(model, q) - lam * _external(loading, q))
 
 
 def _tangent(model, loading, q, lam):
+    """``K - lam dQ_ext/dq`` on the free coordinates (CSC)."""
     k = assembly.reduced_csr(model, system.stiffness_blocks(model, q))
-    blocks = torque_stiffness(model, q, loading.torques)
-    if blocks:
-        rows = np.concatenate([np.repeat(i, i.size) for i, _ in blocks])
-        cols = np.concatenate([np.tile(i, i.size) for i, _ in blocks])
-        vals = np.concatenate([b.ravel() for _, b in blocks])
-        kl = sp.csr_matrix((vals, (rows, cols)), shape=(model.n_dof, model.n_dof))
+    kl = loading.dependent_stiffness(q, loading.held)
+    if kl is not None:
         k = k - lam * (model.Tt @ kl @ model.T)
     return k.tocsc()
 
@@ -261,7 +263,7 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     q_p = constraints.fixed_part(model, constraints.is_time(t))
     q = model.q0.copy() if q_start is None else _start(model, q_start, q_p)
     q[model.prescribed_dofs] = q_p[model.prescribed_dofs]
-    ext = model.reduce(loading.gravity_force + loading.applied(q, loading.forces, loading.torques))
+    ext = model.reduce(_external(loading, q))
     fscale = max(np.max(np.abs(ext)), model.force_scale)
     mass = _Mass(assembly.reduced_csr(model, system.mass_blocks(model)).tocsc(),
                  assembly.banded(model, system.mass_blocks(model)))
@@ -299,8 +301,7 @@ def _stable(model, loading, q, lam, mass) -> bool:
 
 def _reactions(model, loading, q, lam) -> tuple:
     """Support forces [N] and moments [N m] on the beam at ``q`` and load factor ``lam``."""
-    ext = loading.gravity_force + loading.applied(q, loading.forces, loading.torques)
-    r = system.internal_force(model, q) - lam * ext
+    r = system.internal_force(model, q) - lam * _external(loading, q)
     return postprocess.reactions(model, r), postprocess.reaction_moments(model, q, r)
 
 

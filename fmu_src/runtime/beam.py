@@ -223,17 +223,14 @@ class BeamRuntime:
 
     @property
     def integrator(self):
-        """The ``GeneralizedAlpha`` stepper, made from a restored state on first use.
-
-        The library has no constructor from a state: the stepper is made at the state's
-        loads and time and then set to the state (its initial accelerations replaced).
-        """
+        """The ``GeneralizedAlpha`` stepper, made from a restored state on first use
+        (``GeneralizedAlpha.from_state``: no initial accelerations are solved)."""
         if self._integrator is None:
-            state = self._pending
-            forces = np.asarray(state["forces"], dtype=float).ravel()
-            integrator = self._computed(self._new_integrator, forces, float(state["t"]))
-            integrator.set_state(state)
-            self._integrator, self._pending = integrator, None
+            gravity = models.vector(self.parameters, "gravity", self.dim)
+            self._integrator = self._computed(
+                lambda: self._am.GeneralizedAlpha.from_state(self.model, self._pending,
+                                                             gravity=gravity))
+            self._pending = None
         return self._integrator
 
     def _empty(self) -> list:

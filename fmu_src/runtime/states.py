@@ -8,8 +8,9 @@ JSON); :func:`checked` validates a snapshot completely and returns the new
 :class:`FmuState`, so a refused state leaves the FMU as it was and an accepted one is
 applied by one assignment.  Restoring reuses the runtime when its parameters are the
 state's (``GeneralizedAlpha.set_state``); otherwise the new runtime builds the model
-and keeps the checked integrator state, with no integrator made (and no initial
-accelerations solved) until a step or an output needs one.
+and keeps the checked integrator state, with no integrator made until a step or an
+output needs one (``GeneralizedAlpha.from_state``: no initial accelerations are solved,
+then or now).
 """
 from __future__ import annotations
 
