@@ -28,7 +28,9 @@ from typing import NamedTuple, Optional
 import numpy as np
 import scipy.sparse as sp
 
+from . import assembly, plate_loads
 from .dofs import slope_dofs
+from .validation import shown
 
 
 def nodal_array(value, n_nodes: int, width: int, name: str) -> np.ndarray:
@@ -55,6 +57,17 @@ def nodal_array(value, n_nodes: int, width: int, name: str) -> np.ndarray:
                              f"got shape {out.shape}")
     if not np.all(np.isfinite(out)):
         raise ValueError(f"{name} must be finite, got {value!r}")
+    return out
+
+
+def _number(value, name: str, unit: str) -> float:
+    """A finite real number (ValueError naming ``name`` otherwise)."""
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        out = float("nan")
+    if isinstance(value, (bool, np.bool_)) or not np.isfinite(out):
+        raise ValueError(f"{name} must be a finite number [{unit}], got {shown(value)}")
     return out
 
 
@@ -152,14 +165,27 @@ class Loading:
     torques : dict, array or callable, optional
         Nodal torques [N m] (2D scalars, 3D vectors); callable allowed.
     distributed : sequence of float, optional
-        Load per unit reference length p (dim,) [N/m].
+        Load per unit reference length (beams) or area (plates) (dim,) [N/m, N/m^2].
+    pressure : float, optional
+        Plates: a follower pressure [Pa] on the current normal ``n = r_x x r_y /
+        |r_x x r_y|`` (positive along ``+n``), see :mod:`ancf_model.plate_loads`.
+    edge_loads : dict, optional
+        Plates: ``{edge: (fx, fy, fz)}`` dead loads per unit reference edge length
+        [N/m] on the edges ``"left"``, ``"right"``, ``"bottom"``, ``"top"``.
     """
 
-    def __init__(self, model, gravity=None, forces=None, torques=None, distributed=None):
+    def __init__(self, model, gravity=None, forces=None, torques=None, distributed=None,
+                 pressure=None, edge_loads=None):
         self.model = model
         self.gravity = _vector(gravity, model.dim, "gravity")
         self.gravity_force = model.gravity_force(self.gravity)
         self.line_force = model.line_map @ _vector(distributed, model.dim, "distributed")
+        self.pressure = 0.0 if pressure is None else _number(pressure, "pressure", "Pa")
+        for edge, value in dict(edge_loads or {}).items():
+            self.line_force = self.line_force + plate_loads.edge_map(model, edge) @ _vector(
+                value, model.dim, f"edge_loads[{edge!r}]")
+        if self.pressure:
+            plate_loads.check_rectangles(model)
         self._forces_fn = forces if callable(forces) else None
         self._torques_fn = torques if callable(torques) else None
         self.forces = self._nodal_forces(None if callable(forces) else forces)
@@ -205,27 +231,34 @@ class Loading:
         out.reshape(self.model.n_nodes, -1, self.model.dim)[:, 0] += values.forces
         return out
 
-    @staticmethod
-    def depends_on_q(values: NodalLoads) -> bool:
-        """Whether ``values`` include a load that depends on ``q`` (a torque)."""
-        return bool(values.torques.any())
+    def depends_on_q(self, values: NodalLoads) -> bool:
+        """Whether a load that depends on ``q`` acts (a torque, a follower pressure)."""
+        return bool(values.torques.any()) or self.pressure != 0.0
 
     def dependent_force(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:
         """The applied force of ``values`` that depends on ``q`` (n_dof,) [N, N m]:
-        the torques' (:func:`torque_force`)."""
-        return torque_force(self.model, q, values.torques)
+        the torques' (:func:`torque_force`) and the follower pressure's."""
+        out = torque_force(self.model, q, values.torques)
+        if self.pressure:
+            out = out + plate_loads.pressure_force(self.model, q, self.pressure)
+        return out
 
     def dependent_stiffness(self, q: np.ndarray, values: NodalLoads):
         """``d(dependent_force)/dq`` (n_dof, n_dof) as a CSR matrix [N/m, N m], or None
         when no ``q``-dependent load acts (unsymmetric under 3D torques)."""
         blocks = torque_stiffness(self.model, q, values.torques)
-        if not blocks:
-            return None
-        rows = np.concatenate([np.repeat(i, i.size) for i, _ in blocks])
-        cols = np.concatenate([np.tile(i, i.size) for i, _ in blocks])
-        vals = np.concatenate([b.ravel() for _, b in blocks])
-        n = self.model.n_dof
-        return sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+        out = None
+        if blocks:
+            rows = np.concatenate([np.repeat(i, i.size) for i, _ in blocks])
+            cols = np.concatenate([np.tile(i, i.size) for i, _ in blocks])
+            vals = np.concatenate([b.ravel() for _, b in blocks])
+            n = self.model.n_dof
+            out = sp.csr_matrix((vals, (rows, cols)), shape=(n, n))
+        if self.pressure:
+            kp = assembly.full_csr(self.model,
+                                   plate_loads.pressure_blocks(self.model, q, self.pressure))
+            out = kp if out is None else out + kp
+        return out
 
     def applied(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:
         """External force other than gravity (n_dof,) [N], for ``values``, at ``q``."""

@@ -21,6 +21,11 @@ EDGES = {"left": (0, 0.0, (0, 3)), "right": (0, 1.0, (1, 2)),
          "bottom": (1, 0.0, (0, 1)), "top": (1, 1.0, (3, 2))}
 
 
+def check_rectangles(model) -> None:
+    """ValueError unless ``model`` has rectangular plate elements."""
+    _rectangles(model)
+
+
 def _rectangles(model):
     if model.element.parametric_dim != 2 or model.element.nodes_per_element != 4:
         raise ValueError(f"pressure and edge loads need a rectangular plate element "

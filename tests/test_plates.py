@@ -252,24 +252,35 @@ def test_a_curved_reference_is_stress_free():
 def test_sze_strip_load_history():
     """Sze, Liu & Lo (2004) 3.1: a 10 x 1 x 0.1 strip, clamped, under end shear up to P = 4.
 
-    The shear is applied as nodal forces P/4, P/2, P/4 on the three nodes of the free
-    edge (the position part of the consistent load of a uniform edge shear; its r_y part,
-    +-P/96 on the corners, is omitted).  Each level starts from the previous equilibrium.
+    The shear is a dead edge load P / b on the free edge (``edge_loads``).  Each level
+    starts from the previous equilibrium.
     """
     path = Path(__file__).parent / "data" / "sze2004_strip.csv"
     table = np.loadtxt(path, delimiter=",", comments="#")
     model = am.rectangular_plate("plate48", length=10.0, width=1.0, thickness=0.1, nx=16,
                                  ny=2, youngs_modulus=1.2e6, poisson_ratio=0.0, density=1.0,
                                  supports={"left": "clamped"})
-    edge = [int(n) for n in model.mesh.node_sets["right"]]
     q = None
     for fraction, minus_u, w in table[1::2]:
-        p = 4.0 * fraction
-        forces = {edge[0]: (0, 0, p / 4), edge[1]: (0, 0, p / 2), edge[2]: (0, 0, p / 4)}
-        st = am.solve_static(model, forces=forces, q_start=q, n_increments=2)
+        st = am.solve_static(model, edge_loads={"right": (0.0, 0.0, 4.0 * fraction)},
+                             q_start=q, n_increments=2)
         assert st.success, st.message
         q = st.q
         # the issue's bars: 1 % of w_tip and 2 % of u_tip over the history; measured
         # within 0.06 % (w) and 0.17 % (u) (16 x 2 plate48 against the paper's 16 x 1 shells)
         assert st.tip[2] == pytest.approx(w, rel=1e-2)
         assert 10.0 - st.tip[0] == pytest.approx(minus_u, rel=2e-2)
+
+
+def test_follower_pressure_equals_the_dead_load_in_the_linear_limit():
+    model = square(8, {e: "clamped" for e in EDGES})
+    dead = am.solve_static(model, distributed=(0.0, 0.0, -1000.0))
+    follower = am.solve_static(model, pressure=-1000.0)
+    assert follower.success, follower.message
+    # w/h = 7e-3: the normal tilts by ~1e-4 rad, the pressure's in-plane part is second
+    # order; measured 3e-9 relative
+    assert follower.positions[40, 2] == pytest.approx(dead.positions[40, 2], rel=1e-6)
+    # the load stiffness is in the tangent: Newton converges as for the dead load
+    assert follower.iterations <= dead.iterations + 1
+    with pytest.raises(ValueError, match="pressure"):
+        am.solve_static(model, pressure=float("nan"))

@@ -122,7 +122,8 @@ class StateAccess:
 
     @classmethod
     def from_state(cls, model, data: dict, *, gravity=None, forces=None, torques=None,
-                   distributed=None, newton_tol=1e-10, max_iter=20, max_halvings=10):
+                   distributed=None, newton_tol=1e-10, max_iter=20, max_halvings=10,
+                   pressure=None, edge_loads=None):
         """A stepper of ``model`` continuing from :meth:`get_state` data.
 
         Unlike the constructor followed by :meth:`set_state` it solves no initial
@@ -134,6 +135,7 @@ class StateAccess:
         d = checkpoint.parse_state(model, data)
         self = cls.__new__(cls)
         self._configure(model, (d["h_max"], d["rho_inf"], newton_tol, max_iter, max_halvings),
-                        d["t"], (gravity, forces, torques, distributed))
+                        d["t"], (gravity, forces, torques, distributed, pressure,
+                                 edge_loads))
         self.import_state(d)
         return self

@@ -78,7 +78,7 @@ def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=
         ``progress``); it does not change the result.
     **options
         Passed to :class:`GeneralizedAlpha` (``newton_tol``, ``max_iter``,
-        ``max_halvings``).
+        ``max_halvings``, and for plates ``pressure`` [Pa], ``edge_loads`` [N/m]).
 
     Returns
     -------

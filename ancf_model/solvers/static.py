@@ -214,7 +214,8 @@ def _singular_message(model, tangent, mass, err):
 
 def solve_static(model, forces=None, torques=None, gravity=None, distributed=None, *,
                  n_increments: int = 1, max_iter: int = 30, tol: float = 1e-10,
-                 max_cuts: int = 30, q_start=None, t: float = 0.0) -> StaticResult:
+                 max_cuts: int = 30, q_start=None, t: float = 0.0, pressure=None,
+                 edge_loads=None) -> StaticResult:
     """Static equilibrium under the given loads.
 
     Parameters
@@ -229,7 +230,7 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     gravity : sequence of float, optional
         Gravitational acceleration (dim,) [m/s^2].
     distributed : sequence of float, optional
-        Load per unit reference length (dim,) [N/m].
+        Load per unit reference length (beams) or area (plates) (dim,) [N/m, N/m^2].
     n_increments : int
         Initial number of equal load increments (>= 1); adapted on the way.
     max_iter : int
@@ -246,6 +247,12 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
         are taken: their nodes sit at ``position(t)``.  The start moves them
         there from ``q_start``; the load stepping does not ramp that
         displacement, so a large one may need a better ``q_start``.
+    pressure : float, optional
+        Plates: follower pressure [Pa] on the current normal (positive along
+        ``+n``), ramped with the load factor; its load stiffness is in the tangent.
+    edge_loads : dict, optional
+        Plates: ``{edge: (fx, fy, fz)}`` dead loads per unit reference edge
+        length [N/m] (see :class:`ancf_model.loads.Loading`).
 
     Returns
     -------
@@ -259,7 +266,7 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     tol = positive("tol", tol, "1")
     if callable(forces) or callable(torques):
         raise ValueError("forces and torques must be constant for solve_static, got a callable")
-    loading = Loading(model, gravity, forces, torques, distributed)
+    loading = Loading(model, gravity, forces, torques, distributed, pressure, edge_loads)
     q_p = constraints.fixed_part(model, constraints.is_time(t))
     q = model.q0.copy() if q_start is None else _start(model, q_start, q_p)
     q[model.prescribed_dofs] = q_p[model.prescribed_dofs]
