@@ -172,10 +172,13 @@ class Loading:
     edge_loads : dict, optional
         Plates: ``{edge: (fx, fy, fz)}`` dead loads per unit reference edge length
         [N/m] on the edges ``"left"``, ``"right"``, ``"bottom"``, ``"top"``.
+    edge_moments : dict, optional
+        Plates: ``{edge: m}`` moments per unit reference edge length [N] about the
+        edge's reference tangent (see :mod:`ancf_model.plate_loads`).
     """
 
     def __init__(self, model, gravity=None, forces=None, torques=None, distributed=None,
-                 pressure=None, edge_loads=None):
+                 pressure=None, edge_loads=None, edge_moments=None):
         self.model = model
         self.gravity = _vector(gravity, model.dim, "gravity")
         self.gravity_force = model.gravity_force(self.gravity)
@@ -186,6 +189,10 @@ class Loading:
                 value, model.dim, f"edge_loads[{edge!r}]")
         if self.pressure:
             plate_loads.check_rectangles(model)
+        self.edge_moments = {
+            edge: (plate_loads._edge_points(model, edge),
+                   _number(m, f"edge_moments[{edge!r}]", "N"))
+            for edge, m in dict(edge_moments or {}).items()}
         self._forces_fn = forces if callable(forces) else None
         self._torques_fn = torques if callable(torques) else None
         self.forces = self._nodal_forces(None if callable(forces) else forces)
@@ -233,7 +240,7 @@ class Loading:
 
     def depends_on_q(self, values: NodalLoads) -> bool:
         """Whether a load that depends on ``q`` acts (a torque, a follower pressure)."""
-        return bool(values.torques.any()) or self.pressure != 0.0
+        return bool(values.torques.any()) or self.pressure != 0.0 or bool(self.edge_moments)
 
     def dependent_force(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:
         """The applied force of ``values`` that depends on ``q`` (n_dof,) [N, N m]:
@@ -241,6 +248,8 @@ class Loading:
         out = torque_force(self.model, q, values.torques)
         if self.pressure:
             out = out + plate_loads.pressure_force(self.model, q, self.pressure)
+        if self.edge_moments:
+            out = out + plate_loads.edge_moment(self.model, q, self.edge_moments)
         return out
 
     def dependent_stiffness(self, q: np.ndarray, values: NodalLoads):
@@ -258,6 +267,10 @@ class Loading:
             kp = assembly.full_csr(self.model,
                                    plate_loads.pressure_blocks(self.model, q, self.pressure))
             out = kp if out is None else out + kp
+        if self.edge_moments:
+            km = sp.csr_matrix(plate_loads.edge_moment(self.model, q, self.edge_moments,
+                                                       stiffness=True)[1])
+            out = km if out is None else out + km
         return out
 
     def applied(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:

@@ -8,6 +8,10 @@
 * ``edge_loads`` [N/m]: a dead load per unit reference edge length on an
   edge (``"left"``, ``"right"``, ``"bottom"``, ``"top"``), mapped to nodal
   vectors by :func:`edge_map` (``int S^T |r_s0| ds`` along the edge).
+* ``edge_moments`` [N m/m = N]: a moment per unit reference edge length
+  about the edge's reference tangent (:func:`edge_moment`), acting on the
+  slope across the edge like a beam's nodal torque on its slope (for the
+  roll-up of a strip); it depends on ``q``.
 """
 import numpy as np
 
@@ -60,6 +64,62 @@ def edge_map(model, edge: str) -> np.ndarray:
         for axis in range(3):
             np.add.at(out[:, axis], 3 * rows.ravel() + axis, ints)
     return out
+
+
+def _edge_points(model, edge: str):
+    """Per element on ``edge``: its coordinate rows, the across-edge shape derivatives
+    (n, m), the reference unit tangents (n, 3) and the arc-length weights (n,) [m]."""
+    _rectangles(model)
+    if edge not in EDGES:
+        raise ValueError(f"edge must be one of {tuple(EDGES)}, got {edge!r}")
+    fixed, value, corners = EDGES[edge]
+    on_edge = set(int(n) for n in model.mesh.node_sets[edge])
+    conn, q0 = model.mesh.connectivity, model.q0.reshape(-1, 3)
+    s, w = gauss_unit(N_EDGE)
+    pts = np.stack((np.full_like(s, value), s), 1) if fixed == 0 \
+        else np.stack((s, np.full_like(s, value)), 1)
+    nv, out = model.element.vectors_per_node + 1, []
+    for e in range(conn.shape[0]):
+        if not all(int(conn[e, c]) in on_edge for c in corners):
+            continue
+        a, b = model.mesh.sizes[e]
+        d_along = (0, 1) if fixed == 0 else (1, 0)
+        along = model.element.shapes(pts[:, 0], pts[:, 1], a, b, *d_along)
+        across = model.element.shapes(pts[:, 0], pts[:, 1], a, b, *d_along[::-1])
+        rows = (nv * conn[e][:, None] + np.arange(nv)).ravel()
+        tangent = along @ q0[rows]
+        length = np.sqrt(np.sum(tangent * tangent, 1))
+        out.append((rows, across, tangent / length[:, None],
+                    length * w * (b if fixed == 0 else a)))
+    return out
+
+
+def edge_moment(model, q: np.ndarray, edges: dict, stiffness: bool = False):
+    """Force (n_dof,) [N] of edge moments per unit length [N] (and its derivative).
+
+    ``edges`` maps an edge to ``(points, m)`` with ``points`` from
+    :func:`_edge_points`: the moment ``m`` about the edge's reference tangent
+    ``t0`` turns the slope across the edge ``a = r_n``; its virtual work
+    ``m t0 . (a x da) / |a|^2`` per length gives the force ``S_n^T m (t0 x a) / |a|^2``.
+    With ``stiffness`` also ``d force / d q`` (n_dof, n_dof) as a dense array.
+    """
+    f = np.zeros(model.n_dof)
+    k = np.zeros((model.n_dof, model.n_dof)) if stiffness else None
+    rows3 = np.arange(3)
+    for points, m in edges.values():
+        for rows, across, t0, ds in points:
+            dofs = (3 * rows[:, None] + rows3).ravel()
+            a = across @ q[dofs].reshape(-1, 3)                          # (n, 3)
+            g = np.sum(a * a, 1)
+            force = m * np.cross(t0, a) / g[:, None]                     # (n, 3)
+            f[dofs] += np.einsum("ni,nx,n->ix", across, force, ds).ravel()
+            if stiffness:
+                dg = m * (_skew(t0) / g[:, None, None]
+                          - 2.0 * np.cross(t0, a)[:, :, None] * a[:, None, :]
+                          / (g * g)[:, None, None])
+                blk = np.einsum("ni,nxy,nj,n->ixjy", across, dg, across, ds)
+                k[np.ix_(dofs, dofs)] += blk.reshape(dofs.size, dofs.size)
+    return (f, k) if stiffness else f
 
 
 def _parameter_weights(model) -> np.ndarray:

@@ -66,3 +66,32 @@ def test_loads_on_other_elements_are_refused():
         plate_loads.edge_map(model, "right")
     with pytest.raises(ValueError, match="edge must be"):
         plate_loads.edge_map(strip(), "front")
+
+
+def test_edge_moment_stiffness_matches_finite_differences():
+    model = strip()
+    edges = {"right": (plate_loads._edge_points(model, "right"), 3.0)}
+    q = model.q0 + 0.05 * np.random.default_rng(2).standard_normal(model.n_dof)
+    k = plate_loads.edge_moment(model, q, edges, stiffness=True)[1]
+    h = 1e-6
+    for j in range(0, model.n_dof, 3):
+        dq = np.zeros(model.n_dof)
+        dq[j] = h
+        fd = (plate_loads.edge_moment(model, q + dq, edges)
+              - plate_loads.edge_moment(model, q - dq, edges)) / (2 * h)
+        # central differences: truncation h^2 |f'''| ~ 1e-12, round-off 1e-16 |f| / h
+        np.testing.assert_allclose(fd, k[:, j], rtol=0, atol=1e-7 * np.abs(k).max())
+
+
+def test_an_end_moment_rolls_the_strip_into_a_full_circle():
+    """Sze, Liu & Lo (2004) 3.2: L = 12, b = 1, h = 0.1, E = 1.2e6, nu = 0; the end moment
+    M = 2 pi EI / L = 50 pi / 3 closes the circle (EI = E h^3 b / 12 = 100)."""
+    model = am.rectangular_plate("plate48", length=12.0, width=1.0, thickness=0.1, nx=16,
+                                 ny=2, youngs_modulus=1.2e6, poisson_ratio=0.0, density=1.0,
+                                 supports={"left": "clamped"})
+    st = am.solve_static(model, edge_moments={"right": 50 * np.pi / 3}, n_increments=20)
+    assert st.success, st.message
+    # the tip returns to the clamp; 16 cubic elements approximate the circle: measured
+    # 4.3e-3 (3.6e-4 L) away; half the moment gives the half circle to 1.5e-4 L
+    np.testing.assert_allclose(st.tip, (0.0, 0.5, 0.0), rtol=0, atol=1e-3 * 12.0)
+    assert np.ptp(st.positions[:, 0]) == pytest.approx(2 * 12.0 / (2 * np.pi), rel=1e-3)

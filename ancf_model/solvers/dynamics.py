@@ -63,7 +63,7 @@ class GeneralizedAlpha(StateAccess):
         Largest internal step [s], > 0.
     rho_inf : float
         Spectral radius at infinite frequency, in [0, 1]; 1 = no dissipation.
-    gravity, forces, torques, distributed, pressure, edge_loads
+    gravity, forces, torques, distributed, pressure, edge_loads, edge_moments
         Loads, see :class:`ancf_model.loads.Loading`.  Callables of time are
         allowed for ``forces``/``torques``; the saved state holds their values
         at its time, and :meth:`set_state` keeps the callables.
@@ -95,9 +95,10 @@ class GeneralizedAlpha(StateAccess):
     def __init__(self, model, h_max=1e-4, rho_inf=1.0, gravity=None, forces=None,
                  torques=None, distributed=None, t0=0.0, q0=None, v0=None,
                  newton_tol=1e-10, max_iter=20, max_halvings=10, pressure=None,
-                 edge_loads=None):
+                 edge_loads=None, edge_moments=None):
         self._configure(model, (h_max, rho_inf, newton_tol, max_iter, max_halvings), t0,
-                        (gravity, forces, torques, distributed, pressure, edge_loads))
+                        (gravity, forces, torques, distributed, pressure, edge_loads,
+                         edge_moments))
         q = finite_array("q0", model.q0 if q0 is None else q0, model.n_dof)
         q = model.expand(model.project(q))
         v = model.lift(model.project(finite_array(

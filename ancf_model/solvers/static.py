@@ -215,7 +215,7 @@ def _singular_message(model, tangent, mass, err):
 def solve_static(model, forces=None, torques=None, gravity=None, distributed=None, *,
                  n_increments: int = 1, max_iter: int = 30, tol: float = 1e-10,
                  max_cuts: int = 30, q_start=None, t: float = 0.0, pressure=None,
-                 edge_loads=None) -> StaticResult:
+                 edge_loads=None, edge_moments=None) -> StaticResult:
     """Static equilibrium under the given loads.
 
     Parameters
@@ -253,6 +253,9 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     edge_loads : dict, optional
         Plates: ``{edge: (fx, fy, fz)}`` dead loads per unit reference edge
         length [N/m] (see :class:`ancf_model.loads.Loading`).
+    edge_moments : dict, optional
+        Plates: ``{edge: m}`` moments per unit reference edge length [N] about the
+        edge's reference tangent (ramped with the load factor).
 
     Returns
     -------
@@ -266,7 +269,8 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     tol = positive("tol", tol, "1")
     if callable(forces) or callable(torques):
         raise ValueError("forces and torques must be constant for solve_static, got a callable")
-    loading = Loading(model, gravity, forces, torques, distributed, pressure, edge_loads)
+    loading = Loading(model, gravity, forces, torques, distributed, pressure, edge_loads,
+                      edge_moments)
     q_p = constraints.fixed_part(model, constraints.is_time(t))
     q = model.q0.copy() if q_start is None else _start(model, q_start, q_p)
     q[model.prescribed_dofs] = q_p[model.prescribed_dofs]
