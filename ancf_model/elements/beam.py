@@ -75,6 +75,13 @@ class BeamElement:
         axes = "xyz"[: self.dim]
         return tuple(axes) + tuple("d" + c for c in axes)
 
+    def singular_hint(self, constants: dict) -> str:
+        """Why a tangent may be singular, for the static solver's message ("" if no hint)."""
+        if self.name == "beam3d" and constants["curved"]:
+            return (" (a curved beam3d reference has no out-of-plane bending stiffness: a "
+                    "cable without torsion)")
+        return ""
+
     def quadrature(self) -> tuple[np.ndarray, np.ndarray]:
         """Gauss points in [0, 1] and weights (summing to 1)."""
         return gauss_unit(self.n_gauss)

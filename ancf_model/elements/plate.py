@@ -278,6 +278,10 @@ class PlateElement:
     #: no fused fast path: dynamics uses the generic kernels plus ``M a``
     fused = False
 
+    def singular_hint(self, constants: dict) -> str:
+        """No element-specific hint for a singular tangent."""
+        return ""
+
     def length_scale(self, mesh) -> float:
         """Diagonal of the reference bounding box [m]."""
         span = np.ptp(mesh.positions, axis=0)

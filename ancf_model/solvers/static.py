@@ -207,8 +207,7 @@ def _singular_message(model, tangent, mass, err):
     tau = stability.shift(kb, mass.band)
     n = stability.zero_modes(tangent, mass.csr, tau)
     what = "zero-stiffness modes" if n is None else f"{n} zero-stiffness modes"
-    hint = (" (a curved beam3d reference has no out-of-plane bending stiffness: a cable "
-            "without torsion)" if model.element.name == "beam3d" and model.constants["curved"] else "")
+    hint = model.element.singular_hint(model.constants)
     return f"the tangent is singular: the model has {what}{hint} ({err})"
 
 
