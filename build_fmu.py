@@ -4,6 +4,7 @@ Usage::
 
     build_fmu [--element beam2d|beam3d] [--elements N] [--root support|prescribed]
               [--output DIR|FILE.fmu]
+    build_fmu --companion MassSpringDamper|Cart|PDController [--output DIR|FILE.fmu]
 
 (the console script of ``pip install .``; also ``python -m build_fmu`` or ``python
 build_fmu.py`` in a checkout) prints the path of the FMU (``DIR/AncfBeam2D.fmu`` or
@@ -44,6 +45,7 @@ from pythonfmu.builder import FmuBuilder
 
 from fmu_src import (documentation, model_description, native_binary, provenance,
                      pythonfmu_binary)
+from fmu_src.companions import COMPANIONS, companion
 from fmu_src.runtime.beam import sizes
 from fmu_src.runtime.models import ROOTS
 from fmu_src.variables import ELEMENTS, default_model, model_config, model_identifier
@@ -97,24 +99,52 @@ def _copy_package(source: Path, target: Path, package: str) -> None:
                         encoding="utf-8")
 
 
-def _stage(stage: Path, element: str, n_elements: int, binary: str,
-           root: str = "support") -> dict:
-    """Write the slave script, project files and documentation into ``stage``."""
+def _beam_spec(element: str, n_elements: int, root: str) -> dict:
+    """What :func:`_stage` needs of a beam FMU (identifier, configuration, variables)."""
     builder = model_config(element, n_elements, root)
-    identifier = model_identifier(builder)
-    digest = _digest(f"{element}:{n_elements}:{binary}:{root}")
-    module, package = f"ancf_beam_{digest}", f"_ancf_fmu_{digest}"
     model = default_model(builder)  # the variable table comes from its node sets
     dim, table = int(model.dim), variable_table(builder, model)
-    carried = ("root driven by inputs (first-order hold), " if root == "prescribed"
-               else "")
-    description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, {carried}nodal and "
-                   "tip forces in, positions and support reactions out (generalized-alpha "
-                   "time stepping)")
+    carried = root == "prescribed"
+    description = (f"Flexible {dim}D ANCF beam, {n_elements} elements, "
+                   f"{'root driven by inputs (first-order hold), ' if carried else ''}"
+                   "nodal and tip forces in, positions and support reactions out "
+                   "(generalized-alpha time stepping)")
+
+    def page(licenses, binary):
+        return documentation.render(model_identifier(builder), element, n_elements, table,
+                                    licenses, binary, carried=carried,
+                                    nodes=(model.root_node + 1, model.tip_node + 1))
+
+    return {"identifier": model_identifier(builder), "options": f"{element}:{n_elements}:"
+            f"{root}", "element": element, "dim": dim, "n_elements": n_elements,
+            "model": builder, "sizes": sizes(model), "runtime": "beam", "table": table,
+            "description": description, "page": page}
+
+
+def _companion_spec(name: str) -> dict:
+    """What :func:`_stage` needs of a companion FMU (``fmu_src/companions.py``)."""
+    spec = companion(name)
+
+    def page(licenses, binary):
+        return documentation.render_companion(name, spec["description"], spec["equations"],
+                                              spec["table"], licenses, binary)
+
+    return {"identifier": name, "options": f"companion:{name}", "element": spec["element"],
+            "dim": 1, "n_elements": 0, "model": spec["model"],
+            "sizes": {"n_inputs": spec["n_inputs"]}, "runtime": "discrete",
+            "table": spec["table"], "description": spec["description"], "page": page}
+
+
+def _stage(stage: Path, spec: dict, binary: str) -> dict:
+    """Write the slave script, project files and documentation of ``spec`` into
+    ``stage``."""
+    identifier, table = spec["identifier"], spec["table"]
+    digest = _digest(f"{spec['options']}:{binary}")
+    module, package = f"ancf_beam_{digest}", f"_ancf_fmu_{digest}"
     config = {"format": "ancf-fmu-config", "version": 1, "model_identifier": identifier,
-              "element": element, "dim": dim, "n_elements": n_elements,
-              "model": builder, "sizes": sizes(model), "package": package,
-              "slave_module": module, "description": description,
+              **{k: spec[k] for k in ("element", "dim", "n_elements", "model", "sizes",
+                                      "runtime", "description")},
+              "package": package, "slave_module": module,
               "slave_class": "AncfBeamSlave", "binary": binary,
               "pystate_fix": pythonfmu_binary.pystate_fix(LINUX_BINARY)
               if binary == "pythonfmu" else None,
@@ -133,14 +163,10 @@ def _stage(stage: Path, element: str, n_elements: int, binary: str,
     for lic in licenses:
         (stage / "doc" / provenance.LICENSE_FOLDER / lic.file).write_text(
             lic.text, encoding="utf-8")
-    (stage / "doc" / "index.html").write_text(
-        documentation.render(identifier, element, n_elements, table, licenses, binary,
-                             nodes=(model.root_node + 1, model.tip_node + 1),
-                             carried=root == "prescribed"),
-        encoding="utf-8")
+    (stage / "doc" / "index.html").write_text(spec["page"](licenses, binary),
+                                              encoding="utf-8")
     return {"script": script, "module": module, "package": package, "table": table,
-            "identifier": identifier,
-            "description": description,
+            "identifier": identifier, "description": spec["description"],
             "project": [project / package, project / CONFIG_NAME,
                         project / "requirements.txt"]}
 
@@ -221,13 +247,37 @@ def build(element: str = "beam2d", n_elements: int = 8, output="dist",
         raise ValueError(f"n_elements must be an integer >= 1, got {n_elements!r}")
     if root not in ROOTS:
         raise ValueError(f"root must be one of {ROOTS}, got {root!r}")
-    kind = _binary_kind(binary)
+    return _build(_beam_spec(element, n_elements, root), output, _binary_kind(binary))
+
+
+def build_companion(name: str, output="dist", binary: str = "auto") -> Path:
+    """Build a companion FMU of a coupled system (``fmu_src/companions.py``).
+
+    Parameters
+    ----------
+    name : {"MassSpringDamper", "Cart", "PDController"}
+        The model identifier.
+    output, binary
+        As for :func:`build`.
+
+    Returns
+    -------
+    Path
+        ``output/<name>.fmu``, or ``output`` if it names a file.
+    """
+    if name not in COMPANIONS:
+        raise ValueError(f"companion must be one of {sorted(COMPANIONS)}, got {name!r}")
+    return _build(_companion_spec(name), output, _binary_kind(binary))
+
+
+def _build(spec: dict, output, kind: str) -> Path:
+    """Stage, build with pythonfmu, complete modelDescription.xml, write the FMU."""
     output = Path(output)
     folder = output.parent if output.suffix == ".fmu" else output
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="ancf_fmu_build_") as tmp:
         stage = Path(tmp)
-        staged = _stage(stage, element, n_elements, kind, root)
+        staged = _stage(stage, spec, kind)
         replace = {}
         if kind == "native":
             so = native_binary.compile_binary(stage / "native.so")
@@ -293,6 +343,9 @@ def main(argv=None, prog=None) -> None:
     parser.add_argument("--root", choices=ROOTS, default="support",
                         help="root held by the 'support' parameter, or driven by the "
                              "root.* inputs (a carried beam: *Carried.fmu)")
+    parser.add_argument("--companion", choices=sorted(COMPANIONS), default=None,
+                        help="build this companion FMU of a coupled system instead of a "
+                             "beam (the beam options are ignored)")
     parser.add_argument("--output", type=_output_dir, default="dist", metavar="DIR|FILE",
                         help="output directory (created if needed) or file name ending "
                              "in .fmu")
@@ -306,7 +359,10 @@ def main(argv=None, prog=None) -> None:
         parser.error(f"argument --output: cannot write to {str(folder)!r}: "
                      f"{exc.strerror or exc}")
     try:
-        fmu = build(args.element, args.elements, args.output, args.binary, args.root)
+        if args.companion:
+            fmu = build_companion(args.companion, args.output, args.binary)
+        else:
+            fmu = build(args.element, args.elements, args.output, args.binary, args.root)
     except ValueError as exc:
         parser.error(str(exc))
     except RuntimeError as exc:  # e.g. a bundled distribution without its licence

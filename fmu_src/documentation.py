@@ -127,6 +127,47 @@ values: r(t) = r<sub>0</sub> + v (t &minus; t<sub>0</sub>), the direction rotate
 start the root inputs there. The hold is part of the FMU state.</p>"""
 
 
+_COMPANION = """
+<h2>Model</h2>
+<p>{equations}</p>
+<h2>Behaviour</h2>
+<ul>
+<li>Inputs are held constant over a communication step (a zero-order hold).</li>
+<li><code>doStep</code> returns fmi2Discard, with a log message, and leaves the state
+unchanged if &Delta;t &le; 0, if t is not the current time (within round-off) or if an
+input is NaN or infinite.</li>
+{statuses}
+<li><code>fmi2GetFMUstate</code>/<code>fmi2SetFMUstate</code> and serialization cover the
+complete state (time, position, velocity, parameters, inputs) as UTF-8 JSON.</li>
+</ul>
+<h2>Runtime requirements</h2>
+<p>A CPython 3 interpreter with numpy and scipy, as for the beam FMUs of this project.</p>
+<h2>Variables</h2>
+"""
+
+
+def render_companion(model_identifier: str, description: str, equations: str,
+                     variables: list, licenses=(), binary: str = "native") -> str:
+    """The documentation page of a companion FMU (``fmu_src/companions.py``).
+
+    Parameters
+    ----------
+    model_identifier, description, equations : str
+        Its name, one-line description and equations (plain text).
+    variables : list of Variable
+        The variable table.
+    licenses, binary
+        As for :func:`render`.
+    """
+    body = _COMPANION.format(equations=escape(equations), statuses=_STATUSES[binary])
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>"
+            f"{model_identifier}</title><style>{_STYLE}</style></head><body>\n"
+            f"<h1>{model_identifier}: {escape(description)}</h1>\n"
+            f"<p>FMI 2.0 co-simulation FMU built by <code>build_fmu.py</code> "
+            f"({_BINARIES[binary]}). SI units.</p>"
+            f"{body}{_rows(variables)}\n{_licenses(licenses)}</body></html>\n")
+
+
 def render(model_identifier: str, element: str, n_elements: int,
            variables: list, licenses=(), binary: str = "native",
            nodes: tuple = None, carried: bool = False) -> str:

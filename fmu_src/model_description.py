@@ -8,6 +8,8 @@ capabilities, the ``version``, ``author``, ``copyright`` and ``license`` attribu
 
 * ``Outputs`` with ``dependencies=""``: no direct feed-through.  Inputs act through the
   next ``doStep`` only; outputs read between steps never change when inputs are set.
+  An output whose binding says ``"feedthrough"`` (the PD controller's force) depends
+  directly on every input instead.
 * ``InitialUnknowns``: every output (all have ``initial="calculated"``), without a
   ``dependencies`` attribute, i.e. they may depend on every parameter and input - true,
   since the initial support reaction depends on the initial loads.
@@ -77,9 +79,14 @@ def _annotate(scalar: etree._Element, var: Variable) -> None:
 def _structure(variables: list) -> etree._Element:
     node = etree.Element("ModelStructure")
     outputs = [i + 1 for i, v in enumerate(variables) if v.causality == "output"]
+    inputs = [str(i + 1) for i, v in enumerate(variables) if v.causality == "input"]
     out = etree.SubElement(node, "Outputs")
     for index in outputs:
-        etree.SubElement(out, "Unknown", index=str(index), dependencies="")
+        attributes = {"index": str(index), "dependencies": ""}
+        if variables[index - 1].binding.get("feedthrough"):
+            attributes = {"index": str(index), "dependencies": " ".join(inputs),
+                          "dependenciesKind": " ".join(["dependent"] * len(inputs))}
+        etree.SubElement(out, "Unknown", attributes)
     initial = etree.SubElement(node, "InitialUnknowns")
     for index in outputs:
         etree.SubElement(initial, "Unknown", index=str(index))

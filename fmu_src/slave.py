@@ -177,9 +177,13 @@ class AncfBeamSlave(Fmi2Slave):
     def _new_runtime(self, parameters, start_time, inputs=None, state=None, hold=None):
         """The configuration's model and integrator at the initial ``inputs``, or holding
         the integrator ``state`` and root ``hold`` (checked; no integrator made)."""
-        beam, _, am = self._libraries()
-        return beam.BeamRuntime(am, self._config["model"], parameters, inputs, start_time,
-                                state, hold)
+        _, _, am = self._libraries()
+        return self._runtime_module().Runtime(am, self._config["model"], parameters, inputs,
+                                              start_time, state, hold)
+
+    def _runtime_module(self):
+        """The bundle's runtime of this FMU: ``beam`` or ``discrete`` (companions)."""
+        return self._module(self._config.get("runtime", "beam"))
 
     def _identity(self):
         return {k: self._config[k] for k in ("model_identifier", "element", "n_elements")}
@@ -231,7 +235,7 @@ class AncfBeamSlave(Fmi2Slave):
 
     def _output(self, index):
         runtime = self._state.runtime if self._initialized else self._preview_runtime()
-        return math.nan if runtime is None else runtime.output(index)
+        return math.nan if runtime is None else runtime.output(index, self._state.inputs)
 
     def _preview_runtime(self):
         """Outputs before exitInitializationMode: the initial state for current values."""
@@ -390,8 +394,8 @@ class AncfBeamSlave(Fmi2Slave):
 
     def state_limit(self):
         """Largest serialized state this FMU can produce [bytes] (refused above it)."""
-        beam, _, _ = self._libraries()
-        return beam.max_state_bytes(self._config["sizes"], self._state.parameters)
+        return self._runtime_module().max_state_bytes(self._config["sizes"],
+                                                      self._state.parameters)
 
     @staticmethod
     def _fmu_state_to_bytes(state):

@@ -37,6 +37,9 @@ MIN_INTERNAL_STEP = 1e-8
 #: SI units used by the variables -> exponents of the SI base units (kg, m, s, rad)
 UNITS = {
     "m": {"m": 1},
+    "kg": {"kg": 1},
+    "N/m": {"kg": 1, "s": -2},
+    "N.s/m": {"kg": 1, "s": -1},
     "m2": {"m": 2},
     "m4": {"m": 4},
     "Pa": {"kg": 1, "m": -1, "s": -2},

@@ -281,8 +281,9 @@ class BeamRuntime:
             integ.set_forces(previous.reshape(self.n_nodes, self.dim))
         return ok, str(integ.message)
 
-    def output(self, index: int) -> float:
-        """Entry ``index`` of the output vector ``y`` of :mod:`.layout`.
+    def output(self, index: int, inputs=None) -> float:
+        """Entry ``index`` of the output vector ``y`` of :mod:`.layout` (no output
+        depends on the current ``inputs``: they act through the next step).
 
         Computed per group (positions, tip velocity, reaction, energies) on first access
         after a step, so a master that reads only positions pays for nothing else.
@@ -396,3 +397,7 @@ class BeamRuntime:
         if start_time is not None and not d["t"] >= start_time:
             raise ValueError(f"integrator field t = {d['t']!r} s must be >= the state's "
                              f"start time {start_time!r} s")
+
+
+#: the class the slave instantiates (every runtime module names one)
+Runtime = BeamRuntime
