@@ -297,6 +297,11 @@ def default_model(config: dict, am=None):
     return models.build(am, config, start, models.hold(am, config, start))
 
 
+#: name prefixes of the inputs and outputs added after the first release (issue 8)
+_ADDED = ("tip.F_", "root.M", "root.x", "root.y", "root.z", "root.v_", "root.angle",
+          "root.omega", "root.t_", "root.w_")
+
+
 def variables(config: dict, model=None) -> list[Variable]:
     """All variables of the FMU in value-reference order.
 
@@ -311,11 +316,16 @@ def variables(config: dict, model=None) -> list[Variable]:
     Returns
     -------
     list of Variable
-        Parameters, the constant ``n_elements``, inputs, outputs.
+        Parameters, the constant ``n_elements``, the inputs and outputs of the
+        first release, then those added later (so that value references stay).
     """
     model = default_model(config) if model is None else model
     constant = Variable("n_elements", "Integer", "local", "constant",
                         "Number of beam elements (structural, fixed when the FMU is built)",
                         start=int(model.n_elements), binding={"kind": "constant"})
-    return (parameters(config) + [constant] + _inputs(model, models.carried(config))
-            + _outputs(model))
+    inputs, outputs = _inputs(model, models.carried(config)), _outputs(model)
+    # value references are list positions: the variables of the first release keep
+    # theirs (hosts that hard-code them keep working), later additions follow
+    added = [v for v in inputs + outputs if v.name.startswith(_ADDED)]
+    first = [v for v in inputs + outputs if not v.name.startswith(_ADDED)]
+    return parameters(config) + [constant] + first + added

@@ -7,6 +7,9 @@ connectivity) gets the same FMU as the chain-numbered one, its node variables
 renumbered.  A builder registered in ``fmu_src.runtime.models.BUILDERS`` (and its
 parameters in ``fmu_src.variables.PARAMETERS``) is all a new body type needs.
 """
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -89,3 +92,13 @@ def test_the_runtime_reads_the_tip_and_root_of_the_model(shuffled):
 def test_an_unknown_builder_is_refused_by_name():
     with pytest.raises(ValueError, match="model builder must be one of"):
         models.build(am, {"builder": "plate"}, {})
+
+
+@pytest.mark.parametrize("element", ["beam2d", "beam3d"])
+def test_value_references_of_the_first_release_are_kept(element):
+    """Hosts that hard-code value references keep working: the variables of the first
+    release come first, in its order; later additions (tip forces, root moments) follow."""
+    data = json.loads((Path(__file__).parent / "data"
+                       / "fmu_first_release_variables.json").read_text())
+    names = [v.name for v in fv.variables(fv.model_config(element, 8))]
+    assert names[:len(data[element])] == data[element]
