@@ -8,8 +8,6 @@ reference strains, the constant mass blocks and the gravity / line-load
 maps, the constraint map ``q = q_fixed(t) + T z`` and the reduced
 assembly pattern of elements and parts.
 """
-import warnings
-
 import numpy as np
 
 from . import assembly, constraints, dofs
@@ -18,26 +16,6 @@ from .solvers import linear
 #: material parameters of a beam element, per element, and their units
 MATERIAL = {"youngs_modulus": "Pa", "density": "kg/m^3", "area": "m^2",
             "second_moment": "m^4", "damping": "s"}
-
-
-class CurvedReferenceWarning(UserWarning):
-    """A curved ``beam3d`` reference: no out-of-plane bending stiffness.
-
-    The 3D element is a cable without torsion; its bending energy
-    ``EI/2 (|k| - |k0|)^2`` sees only the magnitude of the curvature, so a
-    curved reference has two zero-stiffness modes per element (bending out
-    of the plane of curvature).  That is the correct limit of a curved rod
-    whose torsional stiffness vanishes, not a defect of the discretisation.
-    """
-
-
-def _warn_if_curved_3d(element, k0: np.ndarray) -> None:
-    if element.name == "beam3d" and np.any(k0 != 0.0):
-        warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
-                      "(a cable without torsion: two zero-stiffness modes per element); "
-                      "static solves may find out-of-plane instabilities, and loads out "
-                      "of the plane of curvature meet no bending resistance",
-                      CurvedReferenceWarning, stacklevel=5)
 
 
 def tie(target, coef, q_fixed, ties, dim: int):
@@ -131,7 +109,6 @@ def assemble(element, strain, mesh, material: dict, supports: dict, parts, ties=
     tab = element.tables(mesh)
     x = tab["G"] @ q0.reshape(-1, dim)[tab["element_index"]]
     eps0, k0 = element.reference(x, strain, mesh)
-    _warn_if_curved_3d(element, k0)
     lay = _layout(mesh, q0, dim, supports, tab["element_index"], parts, tuple(ties))
     const = element.constants(material, tab["w"], eps0, k0)
     me = element.mass(tab, const["rho_a_w"])

@@ -190,7 +190,7 @@ class Loading:
         if self.pressure:
             plate_loads.check_rectangles(model)
         self.edge_moments = {
-            edge: (plate_loads._edge_points(model, edge),
+            edge: (plate_loads.edge_points(model, edge),
                    _number(m, f"edge_moments[{edge!r}]", "N"))
             for edge, m in dict(edge_moments or {}).items()}
         self._forces_fn = forces if callable(forces) else None

@@ -15,8 +15,7 @@ import scipy.sparse as sp
 from . import assembly, attachments as parts_mod, constraints, layout
 from .elements import ELEMENTS, STRAIN_MODELS
 from .elements.base import N_GAUSS_AXIAL, N_GAUSS_BENDING
-from .elements.beam import BeamElement
-from .layout import CurvedReferenceWarning
+from .elements.beam import BeamElement, CurvedReferenceWarning
 from .mesh import BeamMesh, mesh_from_nodes, one_node, straight_mesh
 from .validation import count, positive, vector
 

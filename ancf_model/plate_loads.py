@@ -16,6 +16,7 @@
 import numpy as np
 
 from . import assembly
+from .elements.plate import skew
 from .quadrature import gauss_unit
 
 #: Gauss points along an edge
@@ -27,49 +28,16 @@ EDGES = {"left": (0, 0.0, (0, 3)), "right": (0, 1.0, (1, 2)),
 
 def check_rectangles(model) -> None:
     """ValueError unless ``model`` has rectangular plate elements."""
-    _rectangles(model)
-
-
-def _rectangles(model):
     if model.element.parametric_dim != 2 or model.element.nodes_per_element != 4:
         raise ValueError(f"pressure and edge loads need a rectangular plate element "
                          f"(plate48, plate36), got {model.element.name}")
 
 
-def edge_map(model, edge: str) -> np.ndarray:
-    """``(n_dof, 3)``: a dead load per unit reference length [N/m] on ``edge`` -> forces."""
-    _rectangles(model)
-    if edge not in EDGES:
-        raise ValueError(f"edge must be one of {tuple(EDGES)}, got {edge!r}")
-    fixed, value, corners = EDGES[edge]
-    on_edge = set(int(n) for n in model.mesh.node_sets[edge])
-    conn = model.mesh.connectivity
-    elements = [e for e in range(conn.shape[0])
-                if all(int(conn[e, c]) in on_edge for c in corners)]
-    s, w = gauss_unit(N_EDGE)
-    pts = np.stack((np.full_like(s, value), s), 1) if fixed == 0 \
-        else np.stack((s, np.full_like(s, value)), 1)
-    out = np.zeros((model.n_dof, 3))
-    q0 = model.q0.reshape(-1, 3)
-    nv = model.element.vectors_per_node + 1
-    for e in elements:
-        a, b = model.mesh.sizes[e]
-        shape = model.element.shapes(pts[:, 0], pts[:, 1], a, b, 0, 0)            # (n, m)
-        along = model.element.shapes(pts[:, 0], pts[:, 1], a, b,
-                                     1 if fixed == 1 else 0, 1 if fixed == 0 else 0)
-        rows = nv * conn[e][:, None] + np.arange(nv)
-        tangent = along @ q0[rows.ravel()]                                          # (n, 3)
-        ds = np.sqrt(np.sum(tangent * tangent, 1)) * w * (b if fixed == 0 else a)    # [m]
-        ints = shape.T @ ds                                                          # (m,)
-        for axis in range(3):
-            np.add.at(out[:, axis], 3 * rows.ravel() + axis, ints)
-    return out
-
-
-def _edge_points(model, edge: str):
-    """Per element on ``edge``: its coordinate rows, the across-edge shape derivatives
-    (n, m), the reference unit tangents (n, 3) and the arc-length weights (n,) [m]."""
-    _rectangles(model)
+def edge_points(model, edge: str) -> list:
+    """Per element on ``edge``: its nodal-vector rows (m,), the shape functions and the
+    across-edge shape derivatives at the edge's Gauss points (each (n, m)), the
+    reference unit tangents (n, 3) and the arc-length weights (n,) [m]."""
+    check_rectangles(model)
     if edge not in EDGES:
         raise ValueError(f"edge must be one of {tuple(EDGES)}, got {edge!r}")
     fixed, value, corners = EDGES[edge]
@@ -78,19 +46,30 @@ def _edge_points(model, edge: str):
     s, w = gauss_unit(N_EDGE)
     pts = np.stack((np.full_like(s, value), s), 1) if fixed == 0 \
         else np.stack((s, np.full_like(s, value)), 1)
+    d_along = (0, 1) if fixed == 0 else (1, 0)
     nv, out = model.element.vectors_per_node + 1, []
     for e in range(conn.shape[0]):
         if not all(int(conn[e, c]) in on_edge for c in corners):
             continue
         a, b = model.mesh.sizes[e]
-        d_along = (0, 1) if fixed == 0 else (1, 0)
+        shape = model.element.shapes(pts[:, 0], pts[:, 1], a, b, 0, 0)
         along = model.element.shapes(pts[:, 0], pts[:, 1], a, b, *d_along)
         across = model.element.shapes(pts[:, 0], pts[:, 1], a, b, *d_along[::-1])
         rows = (nv * conn[e][:, None] + np.arange(nv)).ravel()
         tangent = along @ q0[rows]
         length = np.sqrt(np.sum(tangent * tangent, 1))
-        out.append((rows, across, tangent / length[:, None],
+        out.append((rows, shape, across, tangent / length[:, None],
                     length * w * (b if fixed == 0 else a)))
+    return out
+
+
+def edge_map(model, edge: str) -> np.ndarray:
+    """``(n_dof, 3)``: a dead load per unit reference length [N/m] on ``edge`` -> forces."""
+    out = np.zeros((model.n_dof, 3))
+    for rows, shape, _, _, ds in edge_points(model, edge):
+        ints = shape.T @ ds                                                  # (m,)
+        for axis in range(3):
+            np.add.at(out[:, axis], 3 * rows + axis, ints)
     return out
 
 
@@ -98,7 +77,7 @@ def edge_moment(model, q: np.ndarray, edges: dict, stiffness: bool = False):
     """Force (n_dof,) [N] of edge moments per unit length [N] (and its derivative).
 
     ``edges`` maps an edge to ``(points, m)`` with ``points`` from
-    :func:`_edge_points`: the moment ``m`` about the edge's reference tangent
+    :func:`edge_points`: the moment ``m`` about the edge's reference tangent
     ``t0`` turns the slope across the edge ``a = r_n``; its virtual work
     ``m t0 . (a x da) / |a|^2`` per length gives the force ``S_n^T m (t0 x a) / |a|^2``.
     With ``stiffness`` also ``d force / d q`` (n_dof, n_dof) as a dense array.
@@ -107,14 +86,14 @@ def edge_moment(model, q: np.ndarray, edges: dict, stiffness: bool = False):
     k = np.zeros((model.n_dof, model.n_dof)) if stiffness else None
     rows3 = np.arange(3)
     for points, m in edges.values():
-        for rows, across, t0, ds in points:
+        for rows, _, across, t0, ds in points:
             dofs = (3 * rows[:, None] + rows3).ravel()
             a = across @ q[dofs].reshape(-1, 3)                          # (n, 3)
             g = np.sum(a * a, 1)
             force = m * np.cross(t0, a) / g[:, None]                     # (n, 3)
             f[dofs] += np.einsum("ni,nx,n->ix", across, force, ds).ravel()
             if stiffness:
-                dg = m * (_skew(t0) / g[:, None, None]
+                dg = m * (skew(t0) / g[:, None, None]
                           - 2.0 * np.cross(t0, a)[:, :, None] * a[:, None, :]
                           / (g * g)[:, None, None])
                 blk = np.einsum("ni,nxy,nj,n->ixjy", across, dg, across, ds)
@@ -136,7 +115,7 @@ def _tangents(model, q):
 
 def pressure_force(model, q: np.ndarray, pressure: float) -> np.ndarray:
     """Generalized force (n_dof,) [N] of a follower pressure [Pa] at ``q``."""
-    _rectangles(model)
+    check_rectangles(model)
     a1, a2 = _tangents(model, q)
     normal = np.cross(a1, a2) * (pressure * _parameter_weights(model))[..., None]
     fe = np.einsum("egi,egx->eix", model.S, normal)
@@ -148,19 +127,11 @@ def pressure_blocks(model, q: np.ndarray, pressure: float) -> np.ndarray:
 
     ``d(a1 x a2) = -[a2]x da1 + [a1]x da2`` with ``a1 = S_x e``, ``a2 = S_y e``.
     """
-    _rectangles(model)
+    check_rectangles(model)
     a1, a2 = _tangents(model, q)
     pw = pressure * _parameter_weights(model)
     sx, sy = model.Db[:, :, 0], model.Db[:, :, 1]                    # (ne, n, m)
-    skew = _skew
     block = (np.einsum("egi,egxy,egj->eixjy", model.S, -skew(a2) * pw[..., None, None], sx)
              + np.einsum("egi,egxy,egj->eixjy", model.S, skew(a1) * pw[..., None, None], sy))
     ne, m = model.S.shape[0], model.S.shape[2]
     return block.reshape(ne, 3 * m, 3 * m)
-
-
-def _skew(v):
-    z = np.zeros(v.shape[:-1])
-    return np.stack((np.stack((z, -v[..., 2], v[..., 1]), -1),
-                     np.stack((v[..., 2], z, -v[..., 0]), -1),
-                     np.stack((-v[..., 1], v[..., 0], z), -1)), -2)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import struct
 from pathlib import Path
+from typing import Optional
 
 #: sha256 of the one binary the work-arounds were analysed on (PythonFMU 0.7.0, linux64)
 KNOWN_SHA256 = "4be156a552c16f30eb4395805c59855d8d4086056d0f165442565f6c5fbac0c9"

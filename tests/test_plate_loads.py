@@ -70,7 +70,7 @@ def test_loads_on_other_elements_are_refused():
 
 def test_edge_moment_stiffness_matches_finite_differences():
     model = strip()
-    edges = {"right": (plate_loads._edge_points(model, "right"), 3.0)}
+    edges = {"right": (plate_loads.edge_points(model, "right"), 3.0)}
     q = model.q0 + 0.05 * np.random.default_rng(2).standard_normal(model.n_dof)
     k = plate_loads.edge_moment(model, q, edges, stiffness=True)[1]
     h = 1e-6

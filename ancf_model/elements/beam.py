@@ -23,6 +23,7 @@ element's nodal vectors (n_elements, n_vectors_e, dim)):
 
 Conventions and strain models: :mod:`ancf_model.elements.base`.
 """
+import warnings
 from dataclasses import dataclass, field
 from types import ModuleType
 
@@ -30,6 +31,17 @@ import numpy as np
 
 from ..quadrature import gauss_unit
 from .base import N_GAUSS_AXIAL, axial_strain, hermite
+
+
+class CurvedReferenceWarning(UserWarning):
+    """A curved ``beam3d`` reference: no out-of-plane bending stiffness.
+
+    The 3D element is a cable without torsion; its bending energy
+    ``EI/2 (|k| - |k0|)^2`` sees only the magnitude of the curvature, so a
+    curved reference has two zero-stiffness modes per element (bending out
+    of the plane of curvature).  That is the correct limit of a curved rod
+    whose torsional stiffness vanishes, not a defect of the discretisation.
+    """
 
 
 @dataclass(frozen=True)
@@ -130,12 +142,19 @@ class BeamElement:
 
         ``x = G @ e0`` of the reference; a curvature below ``1e-9 / l`` is
         round-off of a straight reference and is made exactly zero (so that
-        the 3D energy is the smooth ``|k|^2 / 2`` there).
+        the 3D energy is the smooth ``|k|^2 / 2`` there).  A curved ``beam3d``
+        reference warns (:class:`CurvedReferenceWarning`).
         """
         n = self.n_gauss
         eps0 = axial_strain(x[:, :n], strain, 0)[0]
         k0 = self.bending.reference_curvature(x[:, :n], x[:, n:], strain)
         k0 = np.where(np.abs(k0) * mesh.lengths[:, None] < 1e-9, 0.0, k0)
+        if self.name == "beam3d" and np.any(k0 != 0.0):
+            warnings.warn("a curved beam3d reference has no out-of-plane bending stiffness "
+                          "(a cable without torsion: two zero-stiffness modes per element); "
+                          "static solves may find out-of-plane instabilities, and loads out "
+                          "of the plane of curvature meet no bending resistance",
+                          CurvedReferenceWarning, stacklevel=6)
         return eps0, k0
 
     def constants(self, material: dict, w: np.ndarray, eps0: np.ndarray,

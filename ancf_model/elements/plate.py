@@ -25,24 +25,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..quadrature import gauss_unit
+from .base import hermite
 
 #: Gauss points per direction
 N_GAUSS_1D = 5
 #: corner order (counter-clockwise from (0, 0)) as (i, j) in {0, 1}^2
 CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
-
-
-def _hermite_1d(x, h, derivative):
-    """1D cubic Hermite (value, slope) pairs at both ends: (n, 4) [H0a, H1a, H0b, H1b]."""
-    if derivative == 0:
-        cols = (1 - 3 * x**2 + 2 * x**3, h * (x - 2 * x**2 + x**3), 3 * x**2 - 2 * x**3,
-                h * (x**3 - x**2))
-    elif derivative == 1:
-        cols = ((-6 * x + 6 * x**2) / h, 1 - 4 * x + 3 * x**2, (6 * x - 6 * x**2) / h,
-                3 * x**2 - 2 * x)
-    else:
-        cols = ((-6 + 12 * x) / h**2, (-4 + 6 * x) / h, (6 - 12 * x) / h**2, (6 * x - 2) / h)
-    return np.stack(np.broadcast_arrays(*cols), axis=-1)
 
 
 def shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
@@ -51,7 +39,8 @@ def shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
     Column ``4 k + v`` belongs to corner ``k`` (:data:`CORNERS`) and nodal vector
     ``v`` in (r, r_x, r_y, r_xy).
     """
-    fx, fy = _hermite_1d(np.asarray(xi), a, dx), _hermite_1d(np.asarray(eta), b, dy)
+    fx = hermite(np.asarray(xi, float), np.array([a], float), dx)[0]   # (n, 4)
+    fy = hermite(np.asarray(eta, float), np.array([b], float), dy)[0]
     cols = []
     for i, j in CORNERS:
         vx, sx = fx[:, 2 * i], fx[:, 2 * i + 1]
@@ -65,10 +54,10 @@ ACM_TERMS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1,
              (3, 1), (1, 3))
 
 
-def _monomials(xi, eta, dx: int, dy: int) -> np.ndarray:
-    """``d^dx/dxi d^dy/deta`` of the ACM monomials xi^p eta^q, (n_points, 12)."""
+def monomials(xi, eta, dx: int, dy: int, terms=ACM_TERMS) -> np.ndarray:
+    """``d^dx/dxi d^dy/deta`` of the monomials ``xi^p eta^q`` of ``terms``, (n_points, len)."""
     cols = []
-    for p, q in ACM_TERMS:
+    for p, q in terms:
         if p < dx or q < dy:
             cols.append(np.zeros_like(xi, dtype=float))
             continue
@@ -86,16 +75,11 @@ def acm_shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
     rows = []
     for i, j in CORNERS:
         x, y = np.array([float(i)]), np.array([float(j)])
-        rows += [_monomials(x, y, 0, 0)[0], _monomials(x, y, 1, 0)[0] / a,
-                 _monomials(x, y, 0, 1)[0] / b]
+        rows += [monomials(x, y, 0, 0)[0], monomials(x, y, 1, 0)[0] / a,
+                 monomials(x, y, 0, 1)[0] / b]
     coef = np.linalg.inv(np.array(rows))                 # monomials -> nodal functions
-    values = _monomials(np.asarray(xi, float), np.asarray(eta, float), dx, dy)
+    values = monomials(np.asarray(xi, float), np.asarray(eta, float), dx, dy)
     return (values / (a ** dx * b ** dy)) @ coef
-
-
-def bfs_shape_functions(xi, eta, a, b, dx: int, dy: int) -> np.ndarray:
-    """Bicubic Hermite functions for nodal (r, r_x, r_y, r_xy), (n_points, 16)."""
-    return shape_functions(xi, eta, a, b, dx, dy)
 
 
 def _cross(u, v):
@@ -104,7 +88,7 @@ def _cross(u, v):
                      u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]), axis=-1)
 
 
-def _skew(v):
+def skew(v):
     """``[v]x`` with ``[v]x u = v x u``, (..., 3, 3)."""
     z = np.zeros(v.shape[:-1], dtype=v.dtype)
     return np.stack((np.stack((z, -v[..., 2], v[..., 1]), -1),
@@ -150,7 +134,7 @@ def bending(x, order: int):
         return (k,)
     eye = np.eye(3)
     proj = (eye - n[..., :, None] * n[..., None, :]) / norm[..., None, None]  # dn/dm
-    j1, j2 = -_skew(a2), _skew(a1)                                           # dm/da1, dm/da2
+    j1, j2 = -skew(a2), skew(a1)                                           # dm/da1, dm/da2
     grad = np.zeros(x.shape[:-2] + (3, 15), dtype=x.dtype)
     gs = []
     for i, (b, s, f) in enumerate(zip(bs, slots, factors)):
@@ -173,7 +157,7 @@ def bending(x, order: int):
             for q in range(2):
                 block = np.einsum("...ki,...kl,...lj->...ij", js[p], hm, js[q])
                 hess[..., i, 3 * p:3 * p + 3, 3 * q:3 * q + 3] = block
-        cross = _skew(g)                        # sum_k g_k d2 m_k / da1 da2 = -[g]x
+        cross = skew(g)                        # sum_k g_k d2 m_k / da1 da2 = -[g]x
         hess[..., i, 0:3, 3:6] -= cross
         hess[..., i, 3:6, 0:3] -= np.swapaxes(cross, -1, -2)
         for p in range(2):
@@ -231,7 +215,7 @@ class PlateElement:
 
     name: str = "plate48"
     vectors_per_node: int = 3
-    shapes: object = field(default=bfs_shape_functions, repr=False, compare=False)
+    shapes: object = field(default=shape_functions, repr=False, compare=False)
     dim = 3
     parametric_dim = 2
     nodes_per_element = 4
@@ -319,7 +303,7 @@ class PlateElement:
         return dict(dm_w=dm * w[..., None, None],
                     db_w=dm * (h * h / 12.0)[:, None, None, None] * w[..., None, None],
                     rho_a_w=(np.asarray(material["density"]) * h)[:, None] * w,
-                    mu=np.asarray(material["damping"], float), curved=bool(np.any(k0 != 0.0)),
+                    curved=bool(np.any(k0 != 0.0)),
                     damped=bool(np.any(np.asarray(material["damping"]) > 0.0)))
 
     def energy(self, model, x, order: int = 1):

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..quadrature import gauss_unit
-from .plate import N_GAUSS_1D, PlateElement
+from .plate import N_GAUSS_1D, PlateElement, monomials
 
 #: cubic monomial exponents (p, q) of x^p y^q
 CUBIC = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
@@ -50,26 +50,16 @@ def bciz(bary: np.ndarray, corners: np.ndarray) -> np.ndarray:
     return np.stack([cols[3 * i + v] for i in range(3) for v in range(3)], axis=1)
 
 
-def _monomials(x, y, dx, dy):
-    out = []
-    for p, q in CUBIC:
-        if p < dx or q < dy:
-            out.append(np.zeros_like(x))
-            continue
-        c = np.prod(np.arange(p - dx + 1, p + 1)) * np.prod(np.arange(q - dy + 1, q + 1))
-        out.append(c * x ** (p - dx) * y ** (q - dy))
-    return np.stack(out, axis=-1)
-
-
 def triangle_tables(corners: np.ndarray, bary: np.ndarray):
     """Derivative tables of one triangle: (6, n, 9) for (x, y, xx, xy, yy, value)."""
     centre, size = corners.mean(axis=0), np.ptp(corners, axis=0).max()
     local = (corners - centre) / size
     lattice = np.array([(a, b, 3 - a - b) for a in range(4) for b in range(4 - a)]) / 3.0
     pts = lattice @ local
-    coef = np.linalg.solve(_monomials(pts[:, 0], pts[:, 1], 0, 0), bciz(lattice, corners))
+    vandermonde = monomials(pts[:, 0], pts[:, 1], 0, 0, CUBIC)
+    coef = np.linalg.solve(vandermonde, bciz(lattice, corners))
     xq = bary @ local
-    out = [(_monomials(xq[:, 0], xq[:, 1], dx, dy) @ coef) / size ** (dx + dy)
+    out = [(monomials(xq[:, 0], xq[:, 1], dx, dy, CUBIC) @ coef) / size ** (dx + dy)
            for dx, dy in ((1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (0, 0))]
     return np.array(out)
 

@@ -83,7 +83,7 @@ class StateAccess:
         ``n_factorizations``, ``n_rejected``.  :meth:`import_state` takes it back;
         :meth:`get_state` adds the format and flattens it.
         """
-        s, (t, values) = self.state, self._loads_now
+        s, (_, values) = self.state, self._loads_now
         held = self._factor is not None and self._factor_q is not None
         out = {"t": s.t, "q": s.q.copy(), "v": s.v.copy(), "a": s.a.copy(), "work": self.work}
         out.update((k, np.array(x, dtype=float)) for k, x in values._asdict().items())
