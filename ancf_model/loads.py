@@ -138,6 +138,13 @@ class NodalLoads(NamedTuple):
     edge_loads: np.ndarray
 
 
+def same_loads(a: Optional[NodalLoads], b: Optional[NodalLoads]) -> bool:
+    """Whether two :class:`NodalLoads` (or None) hold the same values."""
+    if a is None or b is None:
+        return a is b
+    return all(np.array_equal(x, y) for x, y in zip(a, b))
+
+
 class StepLoads(NamedTuple):
     """The loads of one time step at ``t_{n+1-alpha}`` (:meth:`Loading.step`).
 
@@ -278,6 +285,20 @@ class Loading:
         """Whether a load that depends on ``q`` acts (a torque, a follower pressure)."""
         return bool(values.torques.any()) or values.pressure != 0.0 \
             or bool(self.edge_moments)
+
+    def held_dependent(self, values: Optional[NodalLoads] = None) -> Optional[NodalLoads]:
+        """The ``q``-dependent loads of ``values`` (default: the held ones) whose load
+        stiffness a reused iteration matrix carries, or None when none acts.
+
+        Forces and edge loads (dead) are zero in it, and so are the torques while they
+        are a function of time (their stiffness would change every step); the edge
+        moments are the analysis' own.
+        """
+        v = self.held if values is None else values
+        torques = v.torques if self._torques_fn is None else np.zeros_like(v.torques)
+        out = NodalLoads(np.zeros_like(v.forces), torques, v.pressure,
+                         np.zeros_like(v.edge_loads))
+        return out if self.depends_on_q(out) else None
 
     def dependent_force(self, q: np.ndarray, values: NodalLoads) -> np.ndarray:
         """The applied force of ``values`` that depends on ``q`` (n_dof,) [N, N m]:

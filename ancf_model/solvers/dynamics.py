@@ -16,10 +16,16 @@ no numerical dissipation; the discrete energy balance then equals the
 continuous one up to the midpoint-rule error of the elastic forces.
 
 Nonlinear solve: modified Newton on ``q_{n+1}``.  The iteration matrix
-``S = (1-alpha_m)/((1-alpha_f) beta h^2) M + K + gamma/(beta h) C`` is
+``S = (1-alpha_m)/((1-alpha_f) beta h^2) M + K - K_L + gamma/(beta h) C`` is
 factored (banded Cholesky, or sparse LU for wide bands: see
 :mod:`ancf_model.solvers.linear`) and reused across iterations and steps; it is
-refactored when the step size changes or convergence slows.  The
+refactored when the step size changes, when the held ``q``-dependent loads
+change (``set_loads(pressure=...)``) or convergence slows.  ``K_L`` is the
+symmetric part of the load stiffness ``dQ_ext/dq`` of the held ``q``-dependent
+loads (follower pressure, edge moments, constant torques:
+:meth:`ancf_model.loads.Loading.held_dependent`), as in the static tangent; the
+factorizations are symmetric, and the skew part, which only slows the
+contraction, is left out.  The
 predictor extrapolates with constant acceleration.  A step whose Newton
 iteration fails is halved (``max_halvings`` times) before failure is
 reported as a status.
@@ -30,7 +36,7 @@ import math
 import numpy as np
 
 from .. import constraints, jit as jit_mod, system
-from ..loads import Loading
+from ..loads import Loading, same_loads
 from ..state import State
 from ..validation import count, finite_array, positive
 from . import linear, timegrid
@@ -219,8 +225,17 @@ class GeneralizedAlpha(StateAccess):
             return self._loads_now[1]
         return self.loading.nodal_at(t)
 
-    def _iteration_factor(self, q, h, rho_inf):
-        """Factorization of the iteration matrix at ``q`` for the step ``h`` [s]."""
+    def _iteration_factor(self, q, h, rho_inf, held=None):
+        """Factorization of :meth:`_iteration_matrix`; it keeps ``held`` as its
+        attribute ``loads``."""
+        factor = linear.factorize(self.model, self._iteration_matrix(q, h, rho_inf, held))
+        factor.loads = held
+        return factor
+
+    def _iteration_matrix(self, q, h, rho_inf, held=None):
+        """The iteration matrix at ``q`` for the step ``h`` [s] under the ``q``-dependent
+        loads ``held`` (:meth:`~ancf_model.loads.Loading.held_dependent`, None: none),
+        in the storage of :func:`.linear.factorize`."""
         am, af, gamma, beta = coefficients(rho_inf)
         mdl = self.model
         # d(residual)/dq_{n+1} = (1 - af) S: factored so that dz = (...)^-1 (-r)
@@ -229,10 +244,14 @@ class GeneralizedAlpha(StateAccess):
         if self._damped:
             ce = system.damping_blocks(mdl, q)
             ab = ab + (1.0 - af) * gamma / (beta * h) * system.reduced(mdl, ce)
-        return linear.factorize(mdl, ab)
+        if held is not None:  # Q_ext(q) in the residual: -(1 - af) K_L
+            kl = mdl.Tt @ self.loading.dependent_stiffness(q, held) @ mdl.T
+            ab = ab - (1.0 - af) * linear.symmetric_values(mdl, kl)
+        return ab
 
     def _factorize(self, q, h):
-        self._factor = self._iteration_factor(q, h, self.rho_inf)
+        self._factor = self._iteration_factor(q, h, self.rho_inf,
+                                              self.loading.held_dependent())
         self._factor_q, self._factor_h = q.copy(), h
         self.n_factorizations += 1
 
@@ -254,6 +273,9 @@ class GeneralizedAlpha(StateAccess):
             if done is not None:
                 return done == 1
         s, mdl = self.state, self.model
+        if self._factor is not None and not same_loads(self._factor.loads,
+                                                       self.loading.held_dependent()):
+            self._factor = None  # its load stiffness is not that of the loads now
         h = t_new - s.t
         am, af, gamma, beta = coefficients(self.rho_inf)
         inputs = self._inputs_at(t_new)

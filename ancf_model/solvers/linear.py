@@ -48,6 +48,35 @@ def choose(pattern) -> str:
     return "banded" if pattern.u <= MAX_BANDED_SUPERDIAGONALS else "sparse"
 
 
+def band(k: sp.spmatrix, u: int) -> np.ndarray:
+    """Symmetric part of ``k`` (n, n) in LAPACK upper band storage (u + 1, n).
+
+    Entries outside the band are dropped; the reduced ANCF matrices have
+    none.
+    """
+    c = sp.coo_matrix(0.5 * (k + k.T))
+    keep = (c.row <= c.col) & (c.col - c.row <= u)
+    ab = np.zeros((u + 1, k.shape[0]))
+    np.add.at(ab, (u + c.row[keep] - c.col[keep], c.col[keep]), c.data[keep])
+    return ab
+
+
+def symmetric_values(model, k: sp.spmatrix) -> np.ndarray:
+    """The symmetric part of a reduced matrix ``k`` (n_red, n_red) in the storage of
+    :func:`factorize` (band, or CSR data on the model's pattern).
+
+    Entries off the model's pattern are dropped: matrices of element or nodal blocks
+    (the load stiffness of :meth:`ancf_model.loads.Loading.dependent_stiffness`)
+    have none.
+    """
+    p = model.pattern
+    if model.linear_solver == "banded":
+        return band(k, p.u)
+    sym = sp.csr_matrix(0.5 * (k + k.T))
+    rows = np.repeat(np.arange(p.n_red), np.diff(p.indptr))
+    return np.asarray(sym[rows, p.indices]).ravel()
+
+
 def band_to_dense(ab: np.ndarray) -> np.ndarray:
     """Symmetric dense matrix from LAPACK upper band storage (u + 1, n)."""
     u, n = ab.shape[0] - 1, ab.shape[1]

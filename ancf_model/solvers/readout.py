@@ -7,7 +7,7 @@ attributes of the iteration-matrix factorization and the held loads.
 """
 import numpy as np
 
-from ..loads import NodalLoads
+from ..loads import NodalLoads, same_loads
 from ..postprocess import energies, reaction_moments, reactions
 from ..state import State
 from . import checkpoint
@@ -85,7 +85,8 @@ class StateAccess:
         :meth:`get_state` adds the format and flattens it.
         """
         s, (_, values) = self.state, self._loads_now
-        held = self._factor is not None and self._factor_q is not None
+        held = self._factor is not None and self._factor_q is not None \
+            and same_loads(self._factor.loads, self.loading.held_dependent())
         out = {"t": s.t, "q": s.q.copy(), "v": s.v.copy(), "a": s.a.copy(), "work": self.work}
         out.update((k, np.array(x, dtype=float)) for k, x in values._asdict().items())
         out.update(factor_q=self._factor_q.copy() if held else None,
@@ -103,17 +104,18 @@ class StateAccess:
         cannot be factored.  The loads become the constant loads; time functions stay.
         """
         factor = None
+        values = NodalLoads(*(np.array(data[k], dtype=float) for k in NodalLoads._fields))
         if data["factor_q"] is not None:
             try:
                 factor = self._iteration_factor(data["factor_q"], data["factor_h"],
-                                                data["rho_inf"])
+                                                data["rho_inf"],
+                                                self.loading.held_dependent(values))
             except (np.linalg.LinAlgError, ArithmeticError, FloatingPointError) as err:
                 raise ValueError(f"state fields factor_q, factor_h give no usable iteration "
                                  f"matrix ({type(err).__name__}: {err})") from None
         self._factor, self._factor_h = factor, data["factor_h"]
         self._factor_q = None if factor is None else np.array(data["factor_q"], dtype=float)
         self.h_max, self.rho_inf, self.work = data["h_max"], data["rho_inf"], data["work"]
-        values = NodalLoads(*(np.array(data[k], dtype=float) for k in NodalLoads._fields))
         self.loading.hold(values)
         self.state = State(data["t"], *(np.array(data[k], dtype=float) for k in "qva"))
         self._loads_now = (data["t"], values)

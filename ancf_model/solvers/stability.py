@@ -25,25 +25,12 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.linalg import lapack
 
-from .linear import MAX_BANDED_SUPERDIAGONALS, diagonal_pivots
+from .linear import MAX_BANDED_SUPERDIAGONALS, band, diagonal_pivots
 
 #: zero-eigenvalue threshold relative to the largest diagonal ratio K_ii / M_ii
 RELATIVE_SHIFT = 1e-12
 #: largest model for which a failure message counts the zero modes (dense, O(n^3))
 MAX_DENSE = 2000
-
-
-def band(k: sp.spmatrix, u: int) -> np.ndarray:
-    """Symmetric part of ``k`` (n, n) in LAPACK upper band storage (u + 1, n).
-
-    Entries outside the band are dropped; the reduced ANCF matrices have
-    none.
-    """
-    c = sp.coo_matrix(0.5 * (k + k.T))
-    keep = (c.row <= c.col) & (c.col - c.row <= u)
-    ab = np.zeros((u + 1, k.shape[0]))
-    np.add.at(ab, (u + c.row[keep] - c.col[keep], c.col[keep]), c.data[keep])
-    return ab
 
 
 def shift(k_band: np.ndarray, m_band: np.ndarray) -> float:
