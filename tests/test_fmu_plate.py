@@ -291,7 +291,7 @@ def test_the_supports_hold_the_loads(plate36):
     np.testing.assert_array_equal(out["free"][reaction], 0.0)
     # the support carries the weight (and the force), to the residual motion: the
     # pinned plate's slowest swing about the corner has omega h ~ 1.5, which rho_inf = 0
-    # damps least (measured 6e-9 of the weight pinned, 1.2e-10 simply supported)
+    # damps least (measured 2.9e-9 of the weight pinned, 2.1e-10 simply supported)
     np.testing.assert_allclose(out["pinned"][reaction], -mass * g * diagonal, rtol=0,
                                atol=1e-7 * mass * g)
     np.testing.assert_allclose(out["simple"][reaction], (-mass * g - 20.0, 0.0, 0.0),
@@ -301,9 +301,11 @@ def test_the_supports_hold_the_loads(plate36):
     assert st.success, st.message
     nodes = out["clamped"][3:3 + 27].reshape(9, 3)
     w = np.max(np.abs(st.positions - model.mesh.positions))
-    # measured 6e-12 of the 1.2 mm deflection (the residual motion after 10 steps)
-    np.testing.assert_allclose(nodes, st.positions, rtol=0, atol=1e-8 * w)
-    np.testing.assert_allclose(out["clamped"][:3], st.tip, rtol=0, atol=1e-8 * w)
-    # measured 7e-10 of the 14 N they hold
+    # the residual motion after 10 steps of 0.5 s: measured 1.4e-8 of the 1.2 mm
+    # deflection (6e-12 while the solver still halved the first steps, which added
+    # short, more strongly damping steps)
+    np.testing.assert_allclose(nodes, st.positions, rtol=0, atol=1e-7 * w)
+    np.testing.assert_allclose(out["clamped"][:3], st.tip, rtol=0, atol=1e-7 * w)
+    # measured 1.2e-8 of the 14 N they hold
     np.testing.assert_allclose(out["clamped"][reaction], st.reactions.sum(axis=0),
                                rtol=0, atol=1e-7 * 14.0)

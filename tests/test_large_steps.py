@@ -1,6 +1,7 @@
-"""Generalized-alpha's iteration matrix and its load stiffness.
+"""Generalized-alpha with steps far beyond the motion's periods, and its iteration matrix.
 
-References: the
+References: ``solve_static`` (``rho_inf = 0`` with steps ten times the slowest period
+and more annihilates the motion: the plate comes to rest in static equilibrium), the
 central-difference Jacobian of the step's residual (the iteration matrix is its
 symmetric part, load stiffness of follower pressure, edge moments and torques
 included), and the stepper's own continuation (a restored state goes on bit for bit).
@@ -17,6 +18,32 @@ PLATE = dict(length=1.0, width=0.5, thickness=0.01, youngs_modulus=7e10,
              poisson_ratio=0.33, density=2700.0, supports={"left": "clamped"})
 #: pressure [Pa] and a line load [N/m] along the free edge x = length (4 N in all)
 LOADS = dict(pressure=-20.0, edge_loads={"right": (0.0, 0.0, -8.0)})
+
+
+def test_large_quasi_static_steps_reach_the_static_solution_without_halving():
+    """Ten steps of 0.5 s (the slowest period is 0.11 s) on the plate FMU's test case.
+
+    The constant-acceleration predictor of the first steps lies far from the solution
+    (the accelerations of the sudden load, times h^2 / 2: a 2 m deflection for a
+    0.8 mm answer), where modified Newton stalls; the restart from q_n solves those
+    steps, so none is halved.
+    """
+    model = am.rectangular_plate("plate48", nx=4, ny=2, **PLATE)
+    static = am.solve_static(model, **LOADS)
+    assert static.success, static.message
+    integ = am.GeneralizedAlpha(model, h_max=0.5, rho_inf=0.0, **LOADS)
+    assert all(integ.step_to(0.5 * k) for k in range(1, 11)), integ.message
+    w = np.max(np.abs(static.positions - model.mesh.positions))
+    # the residual motion after 10 steps: measured 1.4e-8 of the 0.8 mm deflection
+    np.testing.assert_allclose(integ.positions(), static.positions, rtol=0, atol=1e-7 * w)
+    # behaviour, not speed: no step was halved (each halving adds accepted steps; before
+    # the restart 28 steps, 18 rejected attempts and 188 Newton iterations, 8 halvings
+    # of the first step alone); the predictor's attempts that the restart rescued
+    # are the rejected ones (measured 2: the first two steps), and Newton stays in
+    # the tens of iterations (measured 70)
+    assert integ.n_steps == 10
+    assert integ.n_rejected <= 3
+    assert integ.n_newton <= 120
 
 
 def _step_residual(integ, loads, qm0, vm0, am0, h):

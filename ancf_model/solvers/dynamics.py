@@ -27,8 +27,12 @@ loads (follower pressure, edge moments, constant torques:
 factorizations are symmetric, and the skew part, which only slows the
 contraction, is left out.  The
 predictor extrapolates with constant acceleration.  A step whose Newton
-iteration fails is halved (``max_halvings`` times) before failure is
-reported as a status.
+iteration fails is solved once more by Newton's method (refactored at every
+iterate) from ``q_{n+1} = q_n`` (the restart of
+:meth:`GeneralizedAlpha._halve`: a constant-acceleration predictor far from
+the solution and a tangent far from the solution's, as in large
+quasi-static steps, are the usual cause), then halved (``max_halvings``
+times) before failure is reported as a status.
 """
 import logging
 import math
@@ -255,7 +259,7 @@ class GeneralizedAlpha(StateAccess):
         self._factor_q, self._factor_h = q.copy(), h
         self.n_factorizations += 1
 
-    def _attempt(self, t_new) -> bool:
+    def _attempt(self, t_new, restart=False) -> bool:
         """One step to ``t_new``; on success the state is replaced.
 
         Modified Newton on the increment ``q_{n+1} - q_n``.  The iteration
@@ -266,9 +270,10 @@ class GeneralizedAlpha(StateAccess):
         tolerance by itself.  ``work`` adds the loads' and drives' work.  Accepting one iteration on a remembered rate
         was tried and rejected: the Newton error in ``q`` enters the
         acceleration multiplied by ``1 / (beta h^2)`` and, undamped at
-        ``rho_inf = 1``, accumulates over the steps.
+        ``rho_inf = 1``, accumulates over the steps.  ``restart``: the
+        restart of :meth:`_halve` (numpy code on either path).
         """
-        if self._jit is not None:
+        if self._jit is not None and not restart:
             done = self._compiled([t_new])
             if done is not None:
                 return done == 1
@@ -288,7 +293,8 @@ class GeneralizedAlpha(StateAccess):
         qm0, am0 = s.q + (1 - af) * pred, s.a
         if drive is not None:
             am0 = constraints.averages(mdl, s, drive, qm0, vm0, am, af)
-        u, nodal = self._newton(h, qm0, vm0, am0, loads)
+        start = mdl.lift(mdl.project(-pred, fixed=False)) if restart else None
+        u, nodal = self._newton(h, qm0, vm0, am0, loads, start)
         if u is None:
             return False
         total, qm = pred + u, nodal[:, :mdl.dim].ravel()
@@ -324,7 +330,7 @@ class GeneralizedAlpha(StateAccess):
             return None
         return values, drive
 
-    def _newton(self, h, qm0, vm0, am0, loads):
+    def _newton(self, h, qm0, vm0, am0, loads, start=None):
         """Modified Newton iterations of one step from the predictor.
 
         ``qm0``, ``vm0`` are the alpha-averaged predicted coordinates and
@@ -334,7 +340,10 @@ class GeneralizedAlpha(StateAccess):
         rows ``[q_m | a_m]`` (see :func:`ancf_model.assembly.fused_force`),
         updated by one broadcast per iteration.  Returns the correction
         ``u`` of ``q_{n+1}`` and the final nodal rows ``[q_m | a_m]``, or
-        ``(None, None)`` with ``message`` set.
+        ``(None, None)`` with ``message`` set.  ``start`` (a restart, see
+        :meth:`_halve`): the first ``u``; Newton's method, refactored at every
+        iterate, so it stops on a correction below tolerance, or fails on one not
+        smaller than the last.
         """
         s, mdl, d = self.state, self.model, self.model.dim
         am, af, gamma, beta = coefficients(self.rho_inf)
@@ -342,11 +351,15 @@ class GeneralizedAlpha(StateAccess):
         tol, free = self.newton_tol * mdl.length, mdl.free_slice
         base = np.concatenate((qm0.reshape(-1, d), am0.reshape(-1, d)), axis=1)
         scale = np.array([1 - af, (1 - am) / (beta * h * h)])[:, None]
-        u = np.zeros_like(qm0)
-        nodal, vm, fresh, prev = base, vm0, False, None
+        u = np.zeros_like(qm0) if start is None else start
+        nodal, vm, fresh, prev, last = base, vm0, False, None, math.inf
+        if start is not None:
+            nodal = base + (u.reshape(-1, 1, d) * scale).reshape(-1, 2 * d)
+            vm = None if vm0 is None else vm0 + c_vel * u
         for _ in range(self.max_iter):
             try:
-                if self._factor is None or abs(h - self._factor_h) > 1e-9 * h:
+                if self._factor is None or abs(h - self._factor_h) > 1e-9 * h \
+                        or start is not None:
                     self._factorize(nodal[:, :d].ravel(), h)
                     fresh, prev = True, None
                 r = self._dynamic_residual(nodal, vm, loads)
@@ -367,7 +380,9 @@ class GeneralizedAlpha(StateAccess):
             if not math.isfinite(err):
                 self.message = f"Newton iterate is not finite at t = {s.t:.9g} s"
                 return None, None
-            rate = err / prev if prev is not None else None
+            if start is not None and err >= last:
+                break  # Newton's method not contracting: the restart is given up
+            rate, last = err / prev if prev is not None else None, err
             if err <= tol or (rate is not None and rate < 1.0 and rate / (1.0 - rate) * err <= tol):
                 if rate is not None and rate > REFACTOR_RATE and not fresh:
                     self._factor = None  # slow contraction: refactor next step
@@ -402,8 +417,17 @@ class GeneralizedAlpha(StateAccess):
         return self._halve(t_end, depth, h_min)
 
     def _halve(self, t_end, depth, h_min) -> bool:
-        """After a failed attempt to ``t_end``: the two halves, or False."""
+        """After a failed attempt to ``t_end``: the restart, else the two halves, or False.
+
+        The restart solves the same step again from ``q_{n+1} = q_n`` (no increment)
+        instead of the predictor, by Newton's method, given up as soon as a correction
+        is not smaller than the one before (outside the region where Newton
+        contracts it may find a spurious root of the step's equations); the counters
+        count it as part of the rejected attempt.
+        """
         self.n_rejected += 1
+        if self._attempt(t_end, restart=True):
+            return True
         if depth >= self.max_halvings or 0.5 * (t_end - self.state.t) < h_min:
             return False
         t_mid = 0.5 * (self.state.t + t_end)
