@@ -70,6 +70,30 @@ def built_companion(tmp_path_factory, name: str) -> Path:
     return _BUILT[name]
 
 
+def cosim_cart_run(tmp_path_factory, stop_time: float = 0.1, n_elements: int = 2) -> tuple:
+    """Run (once per session) ``ancf examples cosim_cart`` and return its outcome.
+
+    The gallery's cart + carried beam co-simulation, shortened (the default is 2 s and 8
+    elements), run through the command line in a fresh interpreter from an empty folder.
+    Returns ``(output, result, stdout, cwd)``: the ``--output`` folder, its
+    ``cart_beam.json``, what the example printed and the (still empty) working folder.
+    """
+    key = ("cosim_cart", stop_time, n_elements)
+    if key not in _BUILT:
+        out = tmp_path_factory.mktemp("cosim_cart")
+        cwd = tmp_path_factory.mktemp("cosim_cart_cwd")
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            filter(None, (str(REPO), os.environ.get("PYTHONPATH")))))
+        proc = subprocess.run([sys.executable, "-m", "fmu_src.cli", "examples", "cosim_cart",
+                               "--output", str(out), "--stop-time", str(stop_time),
+                               "--elements", str(n_elements)],
+                              capture_output=True, text=True, timeout=900, cwd=cwd, env=env)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        result = json.loads((out / "cart_beam.json").read_text(encoding="utf-8"))
+        _BUILT[key] = (out, result, proc.stdout, cwd)
+    return _BUILT[key]
+
+
 if pytest is not None:
     @pytest.fixture(scope="session")
     def fmu2d(tmp_path_factory):

@@ -1,22 +1,20 @@
 """SSP 1.0 packages of ``fmu_src.cosim`` and the cart + carried beam example in every engine.
 
-``examples/cosim_cart.py`` builds the FMUs, writes ``CartBeam.ssp`` and runs it with the
-project's masters, fmpy's ``simulate_ssp`` and the monolithic library model (run here
-once, shortened to 0.1 s with a 2-element beam; the default is the 2 s, 8-element case).
+``examples/cosim_cart.py`` (run as ``ancf examples cosim_cart``) builds the FMUs, writes
+``CartBeam.ssp`` and runs it with the project's masters, fmpy's ``simulate_ssp`` and the
+monolithic library model (run once per session, shared with ``tests/test_examples.py``,
+shortened to 0.1 s with a 2-element beam; the default is the 2 s, 8-element case).
 The same package then runs unchanged in libcosim and Ecos: all are fixed-step Jacobi
 masters with held inputs, so each must give the project's Jacobi numbers.  Every run is
 in its own interpreter; a missing engine skips only outside CI (``CI`` set: it fails).
 """
-import json
-import subprocess
-import sys
 import zipfile
 
 import numpy as np
 import pytest
 from lxml import etree
 
-from fmu_helpers import REPO, built_companion, built_fmu, run_isolated
+from fmu_helpers import built_companion, built_fmu, cosim_cart_run, run_isolated
 from test_fmu_engines import require
 
 STOP, ELEMENTS = 0.1, 2  # [s]; beam elements of the example run
@@ -25,13 +23,9 @@ OBSERVED = ["cart.x", "beam.tip.x", "beam.tip.y", "beam.root.F_x"]
 
 @pytest.fixture(scope="module")
 def example(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cosim_cart")
-    proc = subprocess.run([sys.executable, str(REPO / "examples" / "cosim_cart.py"),
-                           "--output", str(out), "--stop-time", str(STOP),
-                           "--elements", str(ELEMENTS)],
-                          capture_output=True, text=True, timeout=900, cwd=out)
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return out, json.loads((out / "cart_beam.json").read_text()), proc.stdout
+    """The example's run, shared with tests/test_examples.py (one run per session)."""
+    out, result, stdout, _ = cosim_cart_run(tmp_path_factory, STOP, ELEMENTS)
+    return out, result, stdout
 
 
 def test_example_writes_every_run_on_one_grid(example):

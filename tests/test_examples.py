@@ -136,3 +136,22 @@ def test_plate_pendulum_example_conserves_energy(folders, capsys):
     # rho_inf = 1: 1e-3 of the peak kinetic energy, the pendulum's bound (measured 2e-5)
     assert np.max(np.abs(sim.energy - sim.energy[0])) < 1e-3 * sim.energies["kinetic"].max()
     assert "far corners" in capsys.readouterr().out
+
+
+def test_cosim_cart_moves_the_cart_as_its_monolithic_run(tmp_path_factory):
+    from fmu_helpers import cosim_cart_run
+    # ``ancf examples cosim_cart`` on the case of tests/test_cosim_ssp.py (0.1 s, 2
+    # elements), so the session runs it once for both modules
+    output, result, stdout, cwd = cosim_cart_run(tmp_path_factory, 0.1, 2)
+    assert written(output, "CartBeam.ssp", "cart_beam.json") and list(cwd.iterdir()) == []
+    assert "iterative" in stdout
+    # the cart moves only by the beam's reaction, so its travel is the coupling's number:
+    # 1.34e-3 m at 0.1 s in the monolithic library model (beam + point-mass root on a
+    # rail).  The iterative master converges each step's coupling; left is the hold's
+    # half-step lag of the root acceleration, first order in the 1 ms step (README,
+    # observed orders): 1 % of the travel bounds it (measured 0.13 %)
+    mono, cosim = result["monolithic"]["cart_x"][-1], result["iterative"]["cart_x"][-1]
+    # it moved, along +x: the falling beam's centre of mass swings towards the root and
+    # the horizontal momentum of cart + beam stays 0
+    assert mono > 1e-3
+    assert cosim == pytest.approx(mono, rel=1e-2)

@@ -22,7 +22,7 @@ EXAMPLES_HELP = ("Without NAME: list the gallery and the other example scripts o
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 #: the gallery in the order it is listed (each is examples/NAME.py, run by a test)
 GALLERY = ("cantilever_family", "rollup_beam", "rollup_plate", "sze_strip", "pendulum",
-           "cable_pendulum_3d", "plate_pendulum")
+           "cable_pendulum_3d", "plate_pendulum", "cosim_cart")
 
 
 #: (flag, type, metavar, help) of the options of ``ancf simulate`` with default None
