@@ -62,12 +62,12 @@ class Spring:
     stiffness : float
         Spring rate k [N/m], >= 0.
     damping : float
-        Damper rate c [N s/m], >= 0.
+        Damper rate c [N s/m], >= 0; default 0.
     anchor : None, int, str or sequence of float
-        None: ground at the node's reference position; a node index or
+        None (default): ground at the node's reference position; a node index or
         node-set name: the other node; a point (dim,) [m]: a ground point.
     rest_length : float, optional
-        None: linear vector spring; else the rest length L0 [m] >= 0 of an
+        None (default): linear vector spring; else the rest length L0 [m] >= 0 of an
         axial spring (see the module docstring).
     """
 

@@ -37,11 +37,11 @@ class Oscillator:
     mass : float
         m [kg], > 0.
     stiffness : float
-        k [N/m], >= 0 (0: no spring).
+        k [N/m], >= 0 (default 0: no spring).
     damping : float
-        c [N s/m], >= 0.
+        c [N s/m], >= 0 (default 0).
     rest : float
-        Spring rest position x_r [m].
+        Spring rest position x_r [m] (default 0).
     """
 
     def __init__(self, mass: float, stiffness: float = 0.0, damping: float = 0.0,
@@ -93,7 +93,12 @@ def pd_force(kp: float, kd: float, set_point: float, position: float,
     set_point, position : float
         Set point x_s and measured position x [m].
     set_point_rate, velocity : float
-        Their rates v_s, v [m/s].
+        Their rates v_s, v [m/s] (default 0 each).
+
+    Returns
+    -------
+    float
+        The force [N] along the axis of x (positive towards larger x).
     """
     kp = positive("kp", kp, "N/m", allow_zero=True)
     kd = positive("kd", kd, "N s/m", allow_zero=True)

@@ -122,7 +122,7 @@ def join(model_a, model_b, pairs, kind: str = "hinge") -> Model:
         Node indices (negative: from the end) or node-set names of each
         model, e.g. ``[("tip", "root")]`` for end-to-end.
     kind : {"hinge", "rigid"}
-        Shared position, or shared position and slope.
+        Shared position (default), or shared position and slope.
 
     Returns
     -------

@@ -48,14 +48,17 @@ class Mesh:
 
     @property
     def n_nodes(self) -> int:
+        """Number of nodes."""
         return self.positions.shape[0]
 
     @property
     def n_elements(self) -> int:
+        """Number of elements."""
         return self.connectivity.shape[0]
 
     @property
     def dim(self) -> int:
+        """Space dimension (2 or 3)."""
         return self.positions.shape[1]
 
     @property

@@ -280,9 +280,10 @@ def build_model(element: str, mesh: BeamMesh, youngs_modulus, density, area,
         Non-negative node index -> support kind (``"free"``, ``"pinned"``,
         ``"clamped"``, :class:`Fixed`, :class:`Prescribed`).
     strain : {"elastic-line", "green"}
-        Strain model (see :mod:`ancf_model.elements.base`).
+        Strain model (see :mod:`ancf_model.elements.base`); default
+        ``"elastic-line"``.
     damping : float
-        Kelvin-Voigt strain-rate damping mu [s], >= 0.
+        Kelvin-Voigt strain-rate damping mu [s], >= 0; default 0.
     attachments : sequence, optional
         :class:`PointMass` and :class:`Spring` items, as in :func:`straight_beam`.
 
@@ -327,7 +328,7 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     Parameters
     ----------
     element : {"beam2d", "beam3d"}
-        Planar 8-DOF or spatial 12-DOF element.
+        Planar 8-DOF or spatial 12-DOF element (default ``"beam2d"``).
     length : float
         Length L [m], > 0.
     n_elements : int
@@ -341,15 +342,17 @@ def straight_beam(element: str = "beam2d", *, length, n_elements, youngs_modulus
     second_moment : float
         Second moment of area I [m^4], > 0.
     root : {"free", "pinned", "clamped"}
-        Support of the root node (node 0; see :mod:`ancf_model.dofs`).
+        Support of the root node (node 0; see :mod:`ancf_model.dofs`); default
+        ``"clamped"``.
     origin : sequence of float, optional
         Root position [m]; default the origin.
     direction : sequence of float, optional
         Beam direction (normalised here); default +x.
     strain : {"elastic-line", "green"}
-        Strain model (see :mod:`ancf_model.elements.base`).
+        Strain model (see :mod:`ancf_model.elements.base`); default
+        ``"elastic-line"``.
     damping : float
-        Stiffness-proportional strain-rate damping time mu [s], >= 0.
+        Stiffness-proportional strain-rate damping time mu [s], >= 0; default 0.
     supports : dict, optional
         Further supports ``node -> kind``: 0-based node indices, negative
         ones counting from the end of the node list as in Python (so -1 is
@@ -399,6 +402,8 @@ def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, young
 
     Parameters
     ----------
+    element : {"beam2d", "beam3d"}
+        Planar or spatial element; ``dim`` is 2 or 3.
     positions : array_like, shape (n_nodes, dim)
         Reference node positions [m], n_nodes >= 2.
     slopes : array_like, shape (n_nodes, dim)
@@ -412,8 +417,9 @@ def beam_from_nodes(element: str, positions, slopes, *, connectivity=None, young
         tip that uses every node (see :func:`ancf_model.mesh.beam_ends`):
         the root is the node that ends no element (its support is
         ``root``), the tip the node that starts none (``.tip`` of results).
-
-    The remaining parameters are as in :func:`straight_beam`.
+    youngs_modulus, density, area, second_moment, root, strain, damping, supports, attachments
+        As in :func:`straight_beam` (E [Pa], rho [kg/m^3], A [m^2], I [m^4], mu [s];
+        defaults ``root="clamped"``, ``strain="elastic-line"``, ``damping=0``).
 
     Returns
     -------

@@ -258,6 +258,13 @@ def mapped_plate(element: str, surface, *, u, v, nu, nv, thickness, youngs_modul
         As in :func:`rectangular_plate`; strains are measured in the
         parametric coordinates with the reference metric (see
         :meth:`ancf_model.elements.plate.PlateElement.constants`).
+
+    Returns
+    -------
+    Model
+        Frozen, stress free in the surface; node sets as :func:`rectangular_plate`'s
+        with x, y read as u, v.  ValueError for a bad argument (named, with its
+        range) and a non-finite or degenerate surface.
     """
     elem, values = _checked(element, thickness, youngs_modulus, poisson_ratio, density,
                             damping)
@@ -343,12 +350,20 @@ def rectangular_plate(element: str, *, length, width, thickness, nx, ny, youngs_
         rho [kg/m^3], > 0.
     supports : dict, optional
         Edge names or node indices -> kinds (module docstring); default free.
-    origin : sequence of 3 float
-        Position of the corner (0, 0) [m].
-    damping : float
+    origin : sequence of 3 float, optional
+        Position of the corner (0, 0) [m]; default the origin.
+    damping : float, optional
         Kelvin-Voigt damping time mu [s], >= 0, on the membrane and bending strain
         rates (:meth:`~ancf_model.elements.plate.PlateElement.damping`); mode ``i``
-        of the flat plate then has the damping ratio ``mu omega_i / 2``.
+        of the flat plate then has the damping ratio ``mu omega_i / 2``.  Default 0
+        (undamped).
+
+    Returns
+    -------
+    Model
+        Frozen (mesh, constraint map, mass matrix, element tables assembled once),
+        with the node sets of the module docstring.  A bad argument is a ValueError
+        naming it and its allowed range.
     """
     elem, values = _checked(element, thickness, youngs_modulus, poisson_ratio, density,
                             damping)
@@ -387,6 +402,13 @@ def plate_from_nodes(element: str, positions, vectors, connectivity, *, thicknes
         ``"bottom"``, ``"top"`` are the nodes on the lines x = min x, x = max x,
         y = min y, y = max y of the reference; ``"root"`` is the node nearest
         (min x, min y), ``"tip"`` the node of ``"right"`` nearest its middle.
+
+    Returns
+    -------
+    Model
+        Frozen, stress free in the given reference; the node sets above.
+        ValueError for arrays of the wrong shape or not finite, a connectivity the
+        element cannot mesh (e.g. a clockwise cell) and other bad arguments.
     """
     elem, values = _checked(element, thickness, youngs_modulus, poisson_ratio, density,
                             damping)

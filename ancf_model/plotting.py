@@ -56,6 +56,17 @@ def _space_axes(ax, dim: int) -> None:
 def shape_points(result, index: int, model=None, points_per_element: int = 8):
     """The drawn curve and the nodes of output ``index`` of a result.
 
+    Parameters
+    ----------
+    result : SimulationResult
+        Or any object with ``positions`` (n_t, n_nodes, dim) [m] (and ``q``).
+    index : int
+        Output row.
+    model : Model, optional
+        Draw the Hermite curve (default: straight lines between the nodes).
+    points_per_element : int
+        Curve intervals per element (default 8).
+
     Returns
     -------
     curve : ndarray, shape (n_points, dim)
@@ -72,7 +83,10 @@ def shape_points(result, index: int, model=None, points_per_element: int = 8):
 
 
 def snapshot_indices(t, times=None, n_snapshots: int = 6) -> np.ndarray:
-    """Output indices nearest to ``times`` [s] (default: ``n_snapshots`` evenly spread)."""
+    """Output indices nearest to ``times`` [s] (default: ``n_snapshots`` evenly spread).
+
+    ``t`` (n_t,) [s] are the output times; returns the sorted distinct indices (int array).
+    """
     t = np.asarray(t, dtype=float)
     if times is None:
         times = np.linspace(t[0], t[-1], max(1, int(n_snapshots)))
@@ -237,6 +251,16 @@ def plot_snapshots(result, model=None, times=None, n_snapshots: int = 6, ax=None
 def plot_tip_path(result, ax=None, times=None, *, title="Tip trajectory"):
     """Path of the tip node, with its start and end (and ``times`` [s]) marked.
 
+    Parameters
+    ----------
+    result : SimulationResult
+        Needs ``t`` (n_t,) [s] and ``tip`` (n_t, dim) [m].
+    ax : matplotlib axes, optional
+        2D or 3D as the tip (default: new axes).
+    times : sequence of float, optional
+        Times [s] to mark on the path (the nearest outputs).
+    title : str
+
     Returns
     -------
     matplotlib axes
@@ -269,6 +293,14 @@ def plot_energy(result, ax=None, *, title="Energy balance"):
     [J]; ``"work"`` (of the external loads other than gravity) is drawn and
     subtracted from the total when present.  The title gives the largest
     drift ``max |E - E(0)|``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        Needs ``t`` (n_t,) [s] and ``energies`` (name -> (n_t,) [J]).
+    ax : matplotlib axes, optional
+        Default: new axes.
+    title : str
 
     Returns
     -------

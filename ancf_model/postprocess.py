@@ -116,7 +116,7 @@ def centerline(model, q, points_per_element: int = 8) -> np.ndarray:
     q : ndarray, shape (n_dof,)
         Coordinates (e.g. ``StaticResult.q`` or a row of ``SimulationResult.q``).
     points_per_element : int
-        Intervals per element (>= 1): ``points_per_element + 1`` points on each.
+        Intervals per element (>= 1, default 8): ``points_per_element + 1`` points on each.
 
     Returns
     -------

@@ -13,7 +13,8 @@ class State:
     t : float
         Time [s].
     q, v, a : ndarray, shape (n_dof,)
-        Coordinates [m, 1], their rates [m/s, 1/s] and accelerations.
+        Coordinates [m, 1], their rates [m/s, 1/s] and accelerations
+        [m/s^2, 1/s^2] (positions, slope vectors).
     """
 
     t: float

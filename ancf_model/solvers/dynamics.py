@@ -70,26 +70,27 @@ class GeneralizedAlpha(StateAccess):
         the driven coordinates follow their functions of time exactly, and
         their velocity and acceleration enter the balance.
     h_max : float
-        Largest internal step [s], > 0.
+        Largest internal step [s], > 0 (default 1e-4).
     rho_inf : float
-        Spectral radius at infinite frequency, in [0, 1]; 1 = no dissipation.
+        Spectral radius at infinite frequency [1], in [0, 1]; 1 (default) = no
+        dissipation.
     gravity, forces, torques, distributed, pressure, edge_loads, edge_moments
         Loads, see :class:`ancf_model.loads.Loading`.  Callables of time are
         allowed for ``forces``/``torques``; the saved state holds their values
         at its time, and :meth:`set_state` keeps the callables.
     t0 : float
-        Initial time [s].
+        Initial time [s] (default 0).
     q0, v0 : ndarray, shape (n_dof,), optional
         Initial coordinates (default: reference) and velocities (default 0);
         projected on the supports, the prescribed ones (see
         :mod:`ancf_model.constraints`) set to their values at ``t0``.
     newton_tol : float
         Newton converges when the estimated error of ``q`` is below
-        ``newton_tol * L``.
+        ``newton_tol * L`` (L the model's length [m]; default 1e-10 [1]).
     max_iter : int
-        Newton iterations per attempt.
+        Newton iterations per attempt (default 20).
     max_halvings : int
-        Times a failing step is halved before failure is reported.
+        Times a failing step is halved before failure is reported (default 10).
     jit : bool or None
         Run the steps on the compiled loop (:mod:`ancf_model.jit`, needs numba) when it
         covers the model and loads: None follows the process default (on unless

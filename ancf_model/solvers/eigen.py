@@ -81,7 +81,7 @@ def eigen_modes(model, n_modes: int = 4, about=None):
     ----------
     model : Model
     n_modes : int
-        Number of modes, in [1, n_free_dofs].
+        Number of modes, in [1, n_free_dofs] (default 4).
     about : StaticResult or ndarray, optional
         Configuration to linearise about (default: the reference).  About
         a loaded static state the tangent includes the geometric stiffness

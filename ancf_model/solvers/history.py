@@ -74,7 +74,7 @@ def load_history(model, factors, forces=None, torques=None, gravity=None, distri
         The loads at factor 1, as for :func:`~ancf_model.solve_static`:
         forces [N], torques [N m], gravity [m/s^2], distributed [N/m].
     progress : bool
-        Show a progress bar of the factors (needs tqdm, the extra
+        Show a progress bar of the factors (default False; needs tqdm, the extra
         ``progress``); it does not change the result.
     **options
         Passed to :func:`~ancf_model.solve_static` (``n_increments``,

@@ -74,12 +74,17 @@ def simulate(model, t_end: float, dt: float, gravity=None, forces=None, torques=
         Loads (see :class:`~ancf_model.loads.Loading`); ``forces(t)`` and
         ``torques(t)`` may be callables.
     rho_inf : float
-        Generalized-alpha spectral radius in [0, 1].
+        Generalized-alpha spectral radius at infinite frequency [1], in [0, 1];
+        default 1 (no numerical dissipation).
+    q0, v0 : ndarray, shape (n_dof,), optional
+        Initial coordinates [m, 1] (default: the reference) and velocities
+        [m/s, 1/s] (default 0), as for :class:`GeneralizedAlpha`.
     save_every : int
-        Store every ``save_every``-th step (the last step is always stored).
+        Store every ``save_every``-th step (default 1; the last step is always
+        stored).
     progress : bool
-        Show a progress bar of the steps on stderr (needs tqdm, the extra
-        ``progress``); it does not change the result.
+        Show a progress bar of the steps on stderr (default False; needs tqdm, the
+        extra ``progress``); it does not change the result.
     **options
         Passed to :class:`GeneralizedAlpha` (``newton_tol``, ``max_iter``,
         ``max_halvings``, ``jit``, and for plates ``pressure`` [Pa], ``edge_loads`` [N/m]).

@@ -231,18 +231,19 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     distributed : sequence of float, optional
         Load per unit reference length (beams) or area (plates) (dim,) [N/m, N/m^2].
     n_increments : int
-        Initial number of equal load increments (>= 1); adapted on the way.
+        Initial number of equal load increments (>= 1, default 1); adapted on the way.
     max_iter : int
-        Newton iterations per increment before the increment is cut.
+        Newton iterations per increment before the increment is cut (default 30).
     tol : float
-        Convergence: residual <= tol * force scale, or Newton increment
-        <= tol * L.
+        Convergence [1] (default 1e-10): residual <= tol * F (the largest load or
+        ``model.force_scale``, whichever is larger [N]), or Newton increment
+        <= tol * L (the model's length [m]).
     max_cuts : int
-        Increment halvings allowed before giving up.
+        Increment halvings allowed before giving up (default 30).
     q_start : ndarray, optional
         Starting coordinates (default: the reference configuration).
     t : float
-        Time [s] at which prescribed supports (:mod:`ancf_model.constraints`)
+        Time [s] (default 0) at which prescribed supports (:mod:`ancf_model.constraints`)
         are taken: their nodes sit at ``position(t)``.  The start moves them
         there from ``q_start``; the load stepping does not ramp that
         displacement, so a large one may need a better ``q_start``.
