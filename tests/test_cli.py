@@ -22,13 +22,20 @@ def exit_code(argv) -> int:
 
 
 @pytest.mark.parametrize("argv", [["--help"], ["simulate", "--help"], ["static", "--help"],
-                                  ["examples", "--help"], ["build", "--help"]])
+                                  ["examples", "--help"], ["build", "--help"],
+                                  ["sweep", "--help"]])
 def test_help_works(argv, capsys):
     assert exit_code(argv) == 0
-    out = capsys.readouterr().out
+    out = " ".join(capsys.readouterr().out.split())  # argparse wraps at the terminal width
     assert out.startswith("usage: ancf")
-    if argv[0] == "simulate":
-        assert "[s]" in out and "default" in out and "--set NAME=VALUE" in out
+    # the issue: defaults and units in every help, the exit codes documented
+    expected = {"--help": ["Exit codes: 0 success; 1 the FMU returned", "2 usage error"],
+                "simulate": ["[s]", "default", "--set NAME=VALUE", "Exits 1"],
+                "static": ["length [m] (default: 2.0)", "[Pa]", "(default: 16)", "Exits 1"],
+                "build": ["(default: 8)", "(default: beam2d)"],
+                "sweep": ["stop time [s]", "(default: 8)", "Exits 1"]}.get(argv[0], [])
+    for text in expected:
+        assert text in out, text
 
 
 def test_static_prints_the_tip_of_mattiassons_cantilever(capsys, tmp_path):

@@ -53,8 +53,8 @@ def parser() -> argparse.ArgumentParser:
         hands its arguments to ``build_fmu.main``).
     """
     top = argparse.ArgumentParser(
-        prog="ancf", description="ANCF flexible beams: build and simulate FMUs, solve "
-        "static cases, run the examples, run parameter sweeps on dask.",
+        prog="ancf", description="ANCF flexible beams and plates: build and simulate FMUs, "
+        "solve static beam cases, run the examples, run parameter sweeps on dask.",
         epilog="Exit codes: 0 success; 1 the FMU returned Discard, Error or Fatal, or a "
                "solve, build, example or sweep run failed (or the sweep's scheduler cannot "
                "be reached); 2 usage error.  "
