@@ -30,6 +30,7 @@ from pathlib import Path
 ENV = "ANCF_MODEL_JIT"
 _default = [os.environ.get(ENV, "1").strip() != "0"]
 _broken = []  # why the compiled loop cannot be used in this process (once it failed)
+_ready = set()  # compiled functions known to be built (or loaded) in this process
 
 
 class CompileWarning(RuntimeWarning):
@@ -132,7 +133,9 @@ def call(function, args):
     Raises :class:`CompileFailed` (and records why, so that every later stepper runs
     the numpy path) when the compilation or the cache load fails.
     """
-    if not function.signatures:
+    if function in _ready:
+        return function(*args)
+    if not function.signatures:  # (costly: numba types every signature it holds)
         try:
             import numba
             function.compile(tuple(numba.typeof(a) for a in args))
@@ -142,4 +145,5 @@ def call(function, args):
                           f"process runs the numpy path: {_broken[0]}", CompileWarning,
                           stacklevel=4)
             raise CompileFailed(_broken[0]) from None
+    _ready.add(function)
     return function(*args)
