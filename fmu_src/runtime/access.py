@@ -71,6 +71,8 @@ def step_problem(t_now: float, current_time: float, step_size: float, names, val
                 f"time {t_now!r} s (use fmi2SetFMUstate to go back)")
     if not current_time + step_size > t_now:
         return f"the step ends at {current_time + step_size!r} s, not after {t_now!r} s"
+    if math.isfinite(sum(values)):  # all finite (a sum of finite ones may overflow)
+        return None
     for k, (name, value) in enumerate(zip(names, values)):
         if not math.isfinite(value):
             unit = "" if units is None or units[k] in (None, "1") else f" {units[k]}"

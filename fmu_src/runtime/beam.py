@@ -99,12 +99,14 @@ class BeamRuntime:
         self._am = am
         self.max_steps = int(self.parameters["max_internal_steps"])
         self._integrator, self._pending = None, None
+        self._held = None  # (integrator, input bytes) whose loads it holds: see advance
         self.hold = self._computed(models.hold, am, config, self.parameters)
         self.model = self._computed(models.build, am, config, self.parameters, self.hold)
         self.dim, self.n_nodes = int(self.model.dim), int(self.model.n_nodes)
         self._config, self._surface = config, models.surface(config)
         self.n_inputs = layout.input_size(self.dim, self.n_nodes, self.hold is not None,
                                           self._surface)
+        self._n_outputs = layout.output_size(self.dim, self.n_nodes)
         self._y = self._empty()
         if state is None:
             u = _inputs(inputs, self.n_inputs, "the initial inputs")
@@ -183,7 +185,7 @@ class BeamRuntime:
         return integ.path + (f" ({integ.jit_reason})" if integ.jit_reason else "")
 
     def _empty(self) -> list:
-        return [None] * layout.output_size(self.dim, self.n_nodes)
+        return [None] * self._n_outputs
 
     @property
     def time(self) -> float:
@@ -213,23 +215,30 @@ class BeamRuntime:
             self._set_hold(self.time, u)
         except ValueError as exc:  # e.g. a zero direction
             return False, f"root inputs refused: {exc}"
-        ok, message = self._advance_loads(integ, t_end, self._loads(u))
+        ok, message = self._advance_loads(integ, t_end, u)
         if not ok and held is not None:
             self.hold.set_state(held)
         return ok, message
 
-    def _advance_loads(self, integ, t_end: float, loads: dict) -> tuple:
-        """``step_to(t_end)`` under ``loads`` (:meth:`_loads`); unchanged on failure.
+    def _advance_loads(self, integ, t_end: float, u: np.ndarray) -> tuple:
+        """``step_to(t_end)`` under the loads of the inputs ``u``; unchanged on failure.
 
-        Holding loads equal to the held ones changes nothing (the step averages the
-        loads of its start and end, the same values then).
+        The loads are set only when ``u`` differs (bit for bit) from the inputs whose
+        loads ``integ`` holds (a master holding its inputs pays for no new loads):
+        holding loads equal to the held ones changes nothing (the step averages the loads
+        of its start and end, the same values then), so the results are the same.
         """
-        previous = integ.loading.held  # what the integrator holds (replaced, not changed)
-        integ.set_loads(**loads)
+        key = u.tobytes()
+        same = self._held is not None and self._held[0] is integ and self._held[1] == key
+        if not same:
+            previous = integ.loading.held  # what the integrator holds (replaced, not changed)
+            integ.set_loads(**self._loads(u))
+        self._held = None
         ok = bool(integ.step_to(t_end, max_steps=self.max_steps))
         if ok:
             self._y = self._empty()
-        else:
+            self._held = (integ, key)
+        elif not same:
             edges = self._am.plate_loads.edges(self.model)
             integ.set_loads(forces=previous.forces, pressure=float(previous.pressure),
                             edge_loads=dict(zip(edges, previous.edge_loads)))
@@ -320,7 +329,7 @@ class BeamRuntime:
             raise ValueError("the state's root hold does not fit this FMU (a hold exactly "
                              "for a carried build)")
         copy = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        held = self.hold_state()
+        held, self._held = self.hold_state(), None  # the state's loads replace the held
         if hold is not None:
             self.hold.set_state(hold)  # checked first, all or nothing
         try:
