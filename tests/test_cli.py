@@ -101,6 +101,9 @@ def test_simulate_input_file(fmu2d, tmp_path, capsys):
     out = tmp_path / "r.csv"
     assert exit_code(["simulate", str(fmu2d), "--stop-time", "0.01", "--input-file",
                       str(signals), "--set", "support=2", "--output", str(out)]) == 0
+    # stdout is the summary alone: fmpy's "missing input" line for each of the other
+    # inputs (they keep their start values) is not shown
+    assert capsys.readouterr().out.startswith("finished at t = 0.01 s")
     bad = tmp_path / "bad.csv"
     bad.write_text('"time","tip.x"\n0,0\n1,1\n')
     assert exit_code(["simulate", str(fmu2d), "--input-file", str(bad)]) == 2

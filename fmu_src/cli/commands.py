@@ -37,7 +37,7 @@ _SIMULATE_OPTIONS = (
      "interval of the recorded rows [s], a multiple of the step (default: the step)"),
     ("--input-file", options.existing_file, "CSV",
      "input signals: a CSV with a 'time' column [s] and one column per input (fmpy's "
-     "format)"),
+     "format); inputs not in it keep their start values (--set)"),
     ("--output", options.writable_file, "CSV", "write the recorded rows to this CSV file"),
     ("--plot", options.image_file, "FILE",
      "overview figure: deformed shapes, tip path, energy balance (.png, .pdf, .svg)"),

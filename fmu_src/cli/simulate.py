@@ -12,6 +12,8 @@ The loop is fmpy's (``instantiate_fmu``, ``apply_start_values``, ``Input``,
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import shutil
 import sys
@@ -154,7 +156,8 @@ def _initialize(fmu, md, start, stop, values, signals):
     apply_start_values(fmu, md, values, settable=settable_in_instantiated)
     fmu.enterInitializationMode()
     apply_start_values(fmu, md, values, settable=settable_in_initialization_mode)
-    inputs = Input(fmu, md, signals)
+    with contextlib.redirect_stdout(io.StringIO()):  # fmpy prints a line per input not
+        inputs = Input(fmu, md, signals)             # in the file: those keep their values
     inputs.apply(start)
     fmu.exitInitializationMode()
     return inputs
