@@ -63,6 +63,17 @@ def test_usage_errors_exit_2_with_a_message(argv, text, capsys):
     assert text in capsys.readouterr().err
 
 
+def test_an_mp4_without_ffmpeg_is_a_usage_error_before_the_run(monkeypatch, capsys):
+    from fmu_src.cli import options
+    argv = ["simulate", "--animate", "run.mp4", "no_such.fmu"]  # parsed in this order
+    monkeypatch.setattr(options.shutil, "which", lambda name: None)
+    assert exit_code(argv) == 2
+    assert "needs the ffmpeg program" in capsys.readouterr().err
+    monkeypatch.setattr(options.shutil, "which", lambda name: f"/usr/bin/{name}")
+    assert exit_code(argv) == 2  # accepted; the missing FMU is the error now
+    assert "is not a file" in capsys.readouterr().err
+
+
 def test_simulate_good_run_exits_0(fmu2d, tmp_path, capsys):
     out, fig = tmp_path / "r.csv", tmp_path / "r.png"
     argv = ["simulate", str(fmu2d), "--stop-time", "0.02", "--output", str(out),
