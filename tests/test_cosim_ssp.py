@@ -40,8 +40,8 @@ def test_example_writes_every_run_on_one_grid(example):
         # all approach the monolithic model: with 1 ms steps the tip is within 1e-4 m
         # of it against a fall of 0.05 m (observed 1.9e-6 m Jacobi, 1.3e-8 m
         # iterative); the cart, pushed only by the first swing, within 5e-5 m of its
-        # 3.4e-5 m (observed 1.7e-5 m Jacobi, 1.8e-6 m iterative: the first-order
-        # lag of the reaction)
+        # 1.34e-3 m travel (observed 1.7e-5 m Jacobi, 1.8e-6 m iterative: the
+        # first-order lag of the reaction)
         off = np.abs(np.array(result[key]["tip"]) - np.array(mono["tip"]))
         assert off.max() < 1e-4, key
         assert np.max(np.abs(np.array(result[key]["cart_x"]) - mono["cart_x"])) < 5e-5
