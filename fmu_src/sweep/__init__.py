@@ -150,9 +150,9 @@ def run_sweep(fmu, design, *, outputs=None, start_values=None, start_time=None,
     n_workers : int, optional
         Workers of the new LocalCluster (default: one per core).
     timeout : float
-        Seconds to wait for a scheduler at an address.
+        Time [s] to wait for a scheduler at an address (default 10).
     progress : bool
-        Show a progress bar (tqdm) of the finished runs.
+        Show a progress bar (tqdm) of the finished runs (default False).
 
     Returns
     -------

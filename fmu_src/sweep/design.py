@@ -83,8 +83,8 @@ def latin_hypercube(ranges: dict, n_samples: int, seed: int = 0) -> Design:
     n_samples : int
         Number of runs (>= 1).
     seed : int
-        Seed of the sampler (:class:`scipy.stats.qmc.LatinHypercube`): the same
-        seed gives the same runs.
+        Seed of the sampler (:class:`scipy.stats.qmc.LatinHypercube`; default 0): the
+        same seed gives the same runs.
 
     Returns
     -------
