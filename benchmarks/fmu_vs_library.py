@@ -33,18 +33,20 @@ import json, sys, time
 import numpy, scipy.linalg, scipy.sparse, fmpy
 from fmpy import simulate_fmu
 path, stop, interval = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+output = json.loads(sys.argv[4])  # None: every output
 start = time.perf_counter()
-result = simulate_fmu(path, stop_time=stop, output_interval=interval)
+result = simulate_fmu(path, stop_time=stop, output_interval=interval, output=output)
 wall = time.perf_counter() - start
 print(json.dumps({"wall": wall, "n": len(result), "tip_y": float(result["tip.y"][-1])}))
 """
 
 
-def fmu_run(path: Path, workdir: str) -> dict:
-    """One FMU simulation in a fresh ``python -I`` (repository not importable)."""
+def fmu_run(path: Path, workdir: str, outputs=None) -> dict:
+    """One FMU simulation in a fresh ``python -I`` (repository not importable),
+    recording ``outputs`` (names; None: every output, fmpy's default)."""
     out = subprocess.run([sys.executable, "-I", "-c", FMU_RUN, str(path), str(STOP),
-                          str(INTERVAL)], cwd=workdir, capture_output=True, text=True,
-                         check=True, timeout=600)
+                          str(INTERVAL), json.dumps(outputs)], cwd=workdir,
+                         capture_output=True, text=True, check=True, timeout=600)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
