@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fmu_helpers import fmu2d  # noqa: F401
+from fmu_helpers import fmu2d, fmu2d_pythonfmu  # noqa: F401
 from fmu_src.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -94,6 +94,20 @@ def test_simulate_discard_exits_1_saying_when_and_why(fmu2d, tmp_path, capsys):
     assert "fmi2Discard" in err and "from t = 0 s to 0.001 s" in err
     assert "Newton did not converge" in err          # the FMU's reason
     assert np.genfromtxt(out, delimiter=",", names=True).size == 1  # what was recorded
+
+
+def test_simulate_error_and_fatal_exit_1_saying_why(fmu2d, fmu2d_pythonfmu, capsys):
+    argv = ["simulate", "--set", "youngs_modulus=-1", "--stop-time", "0.01", "--quiet"]
+    # the native binary: fmi2Error, with the slave's reason
+    assert exit_code(argv[:1] + [str(fmu2d)] + argv[1:]) == 1
+    err = capsys.readouterr().err
+    assert "fmi2Error: initialization at t = 0 s" in err and "youngs_modulus = -1" in err
+    # PythonFMU's binary: every exception is fmi2Fatal, its message only with logging on
+    assert exit_code(argv[:1] + [str(fmu2d_pythonfmu)] + argv[1:]) == 1
+    err = capsys.readouterr().err
+    assert "fmi2Fatal: initialization at t = 0 s" in err and "--debug-logging" in err
+    assert exit_code(argv[:1] + [str(fmu2d_pythonfmu)] + argv[1:] + ["--debug-logging"]) == 1
+    assert "youngs_modulus = -1" in capsys.readouterr().err
 
 
 def test_simulate_bad_set_name_is_a_usage_error(fmu2d, capsys):

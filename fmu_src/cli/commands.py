@@ -145,6 +145,10 @@ def simulate(args, parser) -> int:
         _pictures(args, outcome.result, md)
     if outcome.failed:
         print(f"ancf simulate: error: {outcome.explain()}", file=sys.stderr)
+        if not args.debug_logging and not any(s >= 2 for s, _ in outcome.messages):
+            print("ancf simulate: the FMU gave no reason: run again with --debug-logging "
+                  "(PythonFMU's binary passes the FMU's messages only with logging on)",
+                  file=sys.stderr)
         return EXIT_FMU_FAILED
     _summary(outcome.result)
     return EXIT_OK
