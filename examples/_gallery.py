@@ -75,5 +75,8 @@ def draw_plates(ax, model, results, labels, n_shown: int = 5, azim: float = -75.
         plotting.plot_plate(model, results[k].q, ax, color=color, label=labels[k],
                             title="Deformed strip (element edges)")
     ax.view_init(elev=18, azim=azim)
-    ax.set_yticks([0.0, float(np.ptp(model.mesh.positions[:, 1]))])
+    # the strip's width is seen nearly edge-on: one tick (its far edge) keeps the tick
+    # labels apart, and the axis labels clear of them
+    ax.set_yticks([float(np.ptp(model.mesh.positions[:, 1]))])
+    ax.xaxis.labelpad = 10
     ax.legend(fontsize="x-small", loc="upper right")
