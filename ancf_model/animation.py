@@ -1,16 +1,58 @@
 """Animations of a beam's motion: GIF (Pillow) or MP4 (ffmpeg).
 
 Needs the optional extra ``plot`` (matplotlib and Pillow); MP4 also needs an
-``ffmpeg`` executable on ``PATH`` (matplotlib's ``FFMpegWriter``).  Frames
-are written one by one with the writer's ``saving`` context, without pyplot.
+ffmpeg program (matplotlib's ``FFMpegWriter``): ``ffmpeg`` on ``PATH``, else
+the one bundled by the ``imageio-ffmpeg`` wheel (the extra ``mp4``) when it is
+installed (:func:`ffmpeg_executable`).  That path is given to matplotlib for
+the one animation only (``rcParams["animation.ffmpeg_path"]`` inside an
+``rc_context``), never set globally.  Frames are written one by one with the
+writer's ``saving`` context, without pyplot.
 """
+import shutil
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
 
 from .plotting import new_axes, require_matplotlib, shape_points, snapshot_indices
 
-__all__ = ["animate"]
+__all__ = ["animate", "ffmpeg_executable"]
+
+
+def ffmpeg_executable():
+    """The ffmpeg program an MP4 is written with, or None when there is none.
+
+    Returns
+    -------
+    str or None
+        ``ffmpeg`` found on ``PATH``; else the binary bundled by
+        ``imageio-ffmpeg`` (``imageio_ffmpeg.get_ffmpeg_exe()``) when that
+        package is installed and has one; else None.
+    """
+    found = shutil.which("ffmpeg")
+    if found is not None:
+        return found
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        return None
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:  # installed without a binary for this platform
+        return None
+
+
+def _ffmpeg_context(path: Path):
+    """An ``rc_context`` pointing matplotlib at :func:`ffmpeg_executable` for an MP4."""
+    if path.suffix.lower() != ".mp4":
+        return nullcontext()
+    exe = ffmpeg_executable()
+    if exe is None:
+        raise RuntimeError(f"cannot write {str(path)!r}: MP4 needs the ffmpeg program, on "
+                           "PATH or from pip install \"ancf-fmu[mp4]\" (imageio-ffmpeg); "
+                           "write a .gif instead")
+    from matplotlib import rc_context
+    return rc_context({"animation.ffmpeg_path": exe})
 
 
 def _writer(path: Path, fps: float):
@@ -24,10 +66,7 @@ def _writer(path: Path, fps: float):
             raise ImportError("GIF animations need Pillow: pip install \"ancf-fmu[plot]\" "
                               "(or pip install Pillow)") from exc
         return animation.PillowWriter(fps=fps)
-    if suffix == ".mp4":
-        if not animation.FFMpegWriter.isAvailable():
-            raise RuntimeError(f"cannot write {str(path)!r}: MP4 needs the ffmpeg program on "
-                               "PATH; write a .gif instead")
+    if suffix == ".mp4":  # inside _ffmpeg_context, which found the program
         return animation.FFMpegWriter(fps=fps)
     raise ValueError(f"path must end in .gif or .mp4, got {str(path)!r}")
 
@@ -67,7 +106,8 @@ def animate(result, path, model=None, *, fps: float = 20.0, max_frames: int = 10
         Anything with ``t`` (n_t,) [s] and ``positions`` (n_t, n_nodes, dim)
         [m] (and ``q`` for Hermite curves, see :mod:`ancf_model.plotting`).
     path : str or Path
-        ``*.gif`` (Pillow) or ``*.mp4`` (ffmpeg).
+        ``*.gif`` (Pillow) or ``*.mp4`` (ffmpeg, :func:`ffmpeg_executable`;
+        RuntimeError before any drawing when there is none).
     model : Model, optional
         Draw Hermite curves between the nodes (needs ``result.q``).
     fps : float
@@ -91,10 +131,18 @@ def animate(result, path, model=None, *, fps: float = 20.0, max_frames: int = 10
         raise ValueError(f"fps must be > 0 [1/s], got {fps!r}")
     if isinstance(max_frames, bool) or int(max_frames) != max_frames or max_frames < 1:
         raise ValueError(f"max_frames must be an integer >= 1, got {max_frames!r}")
-    writer = _writer(path, fps)
-    idx = snapshot_indices(result.t, n_snapshots=min(int(max_frames), len(result.t)))
+    with _ffmpeg_context(path):
+        writer = _writer(path, fps)
+        idx = snapshot_indices(result.t, n_snapshots=min(int(max_frames), len(result.t)))
+        ax = _frame_axes(result, idx, model, np.asarray(result.positions).shape[-1])
+        _frames(writer, ax, result, idx, model, title, dpi, path)
+    return int(idx.size)
+
+
+def _frames(writer, axes, result, idx, model, title, dpi, path) -> None:
+    """Draw and grab the frames ``idx`` into ``path``."""
+    ax, curve, nodes = axes
     dim = np.asarray(result.positions).shape[-1]
-    ax, curve, nodes = _frame_axes(result, idx, model, dim)
     with writer.saving(ax.figure, str(path), dpi):
         for k in idx:
             c, n = shape_points(result, k, model)
@@ -104,4 +152,3 @@ def animate(result, path, model=None, *, fps: float = 20.0, max_frames: int = 10
                     line.set_3d_properties(data[:, 2])
             ax.set_title(f"{title}, t = {result.t[k]:.3f} s")
             writer.grab_frame()
-    return int(idx.size)

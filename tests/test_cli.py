@@ -64,14 +64,28 @@ def test_usage_errors_exit_2_with_a_message(argv, text, capsys):
 
 
 def test_an_mp4_without_ffmpeg_is_a_usage_error_before_the_run(monkeypatch, capsys):
-    from fmu_src.cli import options
+    from ancf_model import animation
     argv = ["simulate", "--animate", "run.mp4", "no_such.fmu"]  # parsed in this order
-    monkeypatch.setattr(options.shutil, "which", lambda name: None)
+    monkeypatch.setattr(animation.shutil, "which", lambda name: None)
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # no bundled one either
     assert exit_code(argv) == 2
     assert "needs the ffmpeg program" in capsys.readouterr().err
-    monkeypatch.setattr(options.shutil, "which", lambda name: f"/usr/bin/{name}")
+    monkeypatch.setattr(animation.shutil, "which", lambda name: f"/usr/bin/{name}")
     assert exit_code(argv) == 2  # accepted; the missing FMU is the error now
     assert "is not a file" in capsys.readouterr().err
+
+
+def test_simulate_writes_an_mp4_of_the_recorded_rows(fmu2d, tmp_path, capsys):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    movie = tmp_path / "r.mp4"
+    argv = ["simulate", str(fmu2d), "--stop-time", "0.02", "--set", "support=2",
+            "--animate", str(movie), "--no-progress"]
+    assert exit_code(argv) == 0
+    assert f"wrote {movie} (21 frames)" in capsys.readouterr().err
+    # 21 rows (t = 0 ... 0.02 s every 1 ms), one frame each, at animate's 20 frames/s:
+    # 1.05 s (ffmpeg reports the duration to 10 ms; 1e-9 absorbs the float of 1.05)
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(movie))
+    assert frames == 21 and seconds == pytest.approx(21 / 20, abs=1e-9)
 
 
 def test_simulate_good_run_exits_0(fmu2d, tmp_path, capsys):

@@ -95,6 +95,31 @@ def test_gif_has_the_expected_number_of_frames(pendulum, tmp_path):
     assert animation.animate(sim, tmp_path / "b.gif", max_frames=1000, dpi=30) == sim.t.size
 
 
+def test_mp4_has_the_requested_frames_and_duration(pendulum, tmp_path):
+    """An MP4 through ffmpeg (on PATH or imageio-ffmpeg's), read back by ffmpeg itself."""
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    model, sim = pendulum
+    path = tmp_path / "a.mp4"
+    before = matplotlib.rcParams["animation.ffmpeg_path"]
+    assert animation.animate(sim, path, model, fps=10.0, max_frames=7, dpi=40) == 7
+    # the container's own count and duration: 7 frames at 10 frames/s = 0.7 s (ffmpeg
+    # reports the duration to 10 ms, so 1e-9 only absorbs the float of 0.7)
+    frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
+    assert frames == 7 and seconds == pytest.approx(0.7, abs=1e-9)
+    assert matplotlib.rcParams["animation.ffmpeg_path"] == before  # not set globally
+
+
+def test_mp4_without_any_ffmpeg_says_so_before_drawing(pendulum, tmp_path, monkeypatch):
+    import sys
+    model, sim = pendulum
+    monkeypatch.setattr(animation.shutil, "which", lambda name: None)
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
+    assert animation.ffmpeg_executable() is None
+    with pytest.raises(RuntimeError, match="needs the ffmpeg program"):
+        animation.animate(sim, tmp_path / "a.mp4", model)
+    assert not (tmp_path / "a.mp4").exists()
+
+
 def test_animation_refuses_unknown_formats(pendulum, tmp_path):
     model, sim = pendulum
     with pytest.raises(ValueError, match=r"\.gif or \.mp4"):

@@ -42,7 +42,8 @@ _SIMULATE_OPTIONS = (
     ("--plot", options.image_file, "FILE",
      "overview figure: deformed shapes, tip path, energy balance (.png, .pdf, .svg)"),
     ("--animate", options.movie_file, "FILE",
-     "animation of the deformed beam (.gif; .mp4 needs ffmpeg)"),
+     "animation of the deformed beam (.gif; .mp4 needs ffmpeg: on PATH, or the extra "
+     "mp4, imageio-ffmpeg)"),
 )
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import difflib
 import math
-import shutil
 import zipfile
 from pathlib import Path
 
@@ -94,14 +93,18 @@ def image_file(text: str) -> Path:
 
 
 def movie_file(text: str) -> Path:
-    """A writable path ending in .gif or .mp4 (this only where ffmpeg is on PATH)."""
+    """A writable path ending in .gif or .mp4 (this only where there is an ffmpeg)."""
     path = writable_file(text)
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise argparse.ArgumentTypeError(f"must end in .gif or .mp4, got {text!r}")
-    if path.suffix.lower() == ".mp4" and shutil.which("ffmpeg") is None:
-        # said before the run, not after it (matplotlib's FFMpegWriter runs "ffmpeg")
-        raise argparse.ArgumentTypeError(f"{text!r}: an MP4 needs the ffmpeg program on "
-                                         "PATH, which is not there; write a .gif instead")
+    if path.suffix.lower() == ".mp4":
+        from ancf_model.animation import ffmpeg_executable
+        if ffmpeg_executable() is None:
+            # said before the run, not after it (matplotlib's FFMpegWriter runs ffmpeg)
+            raise argparse.ArgumentTypeError(
+                f"{text!r}: an MP4 needs the ffmpeg program, on PATH or from pip install "
+                "\"ancf-fmu[mp4]\" (imageio-ffmpeg), and there is none; write a .gif "
+                "instead")
     return path
 
 
