@@ -58,8 +58,7 @@ def run(output, n_elements: int = 8, stop_time: float = 2.0) -> dict:
     system = read_ssp(ssp, output / "CartBeam")  # the package, as every engine sees it
     n = round(stop_time / OUTPUT)
     times = OUTPUT * np.arange(n + 1)
-    result = {"t": times.tolist(), "ssp": str(ssp), "step_size": STEP,
-              "schemes": {k: "/".join(v) for k, v in MASTERS.items()}}
+    result = {"t": times.tolist()}  # the format: t, then one entry per run
     started = time.perf_counter()
     result["monolithic"] = _entry(spec.monolithic(times))
     print(f"monolithic: {time.perf_counter() - started:.1f} s", flush=True)

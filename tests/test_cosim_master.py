@@ -61,8 +61,10 @@ def study(fmus, spec, options, schemes, steps):
 
 @pytest.fixture(scope="module")
 def cart(fmus):
-    # 0.2 s of the pendulum swinging on the cart, internal step 0.2 ms
-    return study(fmus, "CartBeam", dict(stop_time=0.2, max_internal_step=2e-4),
+    # 0.2 s of the pendulum swinging on the cart, internal step 0.2 ms; undamped (the
+    # default beam's damping matters only over the 2 s of the example)
+    return study(fmus, "CartBeam", dict(stop_time=0.2, max_internal_step=2e-4,
+                                        beam=PENDULUM),
                  [("jacobi", "constant"), ("gauss_seidel", "constant"),
                   ("jacobi", "extrapolated"), ("iterative", "extrapolated")],
                  [8e-3, 4e-3, 2e-3])
@@ -181,18 +183,34 @@ spec.loader.exec_module(module)
 printed = io.StringIO()
 with contextlib.redirect_stdout(printed):
     out = module.run(None, ARGS["n"], 0.08, schemes=[("jacobi", "constant")],
-                     steps=[4e-3, 2e-3], names=["PdTip"], fmus=ARGS["fmus"])
-H.emit({"result": out["PdTip"]["jacobi/constant"], "printed": printed.getvalue()})
+                     steps=[4e-3, 2e-3], names=["PdTip"], fmus=ARGS["fmus"], rtols=[1e-6])
+H.emit({"result": out["PdTip"]["jacobi/constant"], "tolerance": out["tolerance"],
+        "printed": printed.getvalue()})
 """
 
 
 def test_the_orders_example_prints_its_table(fmus):
-    """examples/cosim_orders.py (the README's tables), on a small case."""
+    """examples/cosim_orders.py (the README's tables), on a small case, and the
+    iterative scheme at the monolithic model's own step, where it must match it to its
+    coupling tolerance."""
     out = run_isolated(ORDERS_EXAMPLE, repository=True, fmus=fmus, n=N_ELEMENTS,
                        path=str(REPO / "examples" / "cosim_orders.py"))
     errors = out["result"]["errors"]
     assert len(errors) == 2 and 0.0 < errors[1] < errors[0]  # a zero-order hold converges
-    assert "| jacobi/constant | " in out["printed"] and "| order |" in out["printed"]
+    printed = out["printed"]
+    assert "| jacobi/constant | " in printed and "| observed order | theory |" in printed
+    [(rtol, error, sweeps)] = out["tolerance"]
+    assert rtol == 1e-6 and "| 1e-06 | " in printed
+    # one internal step per communication step, the PD forces converged to the
+    # trapezoidal mean: the monolithic model's own generalized-alpha step (rho_inf = 1
+    # averages the spring and damper forces of the step's ends).  What is left is the
+    # coupling tolerance: a force error of at most rtol x its scale (~40 N) moves the
+    # tip by that over the tip stiffness 3 E I / L^3 = 422 N/m, 1e-7 m, twice that for
+    # a dynamic response; the Jacobi runs above are ~1e-4 m off
+    assert error < 2e-7 and error < 1e-2 * errors[1]
+    # it did iterate (observed 1.76 sweeps per step at 4 elements): where the first
+    # sweep's extrapolated forces already agree to rtol it stops there
+    assert sweeps > 1.0
 
 
 def test_bad_descriptions_and_options_are_refused_by_name():

@@ -31,16 +31,21 @@ def example(tmp_path_factory):
 def test_example_writes_every_run_on_one_grid(example):
     out, result, stdout = example
     assert (out / "CartBeam.ssp").is_file()
+    # the format the issue fixes: the time grid, then {"cart_x": [...], "tip": [[x, y],
+    # ...]} for the monolithic model, each project scheme and fmpy's simulate_ssp
+    runs = ("monolithic", "jacobi", "gauss_seidel", "iterative", "fmpy_ssp")
+    assert list(result) == ["t", *runs]
+    assert all(sorted(result[key]) == ["cart_x", "tip"] for key in runs)
     t = np.array(result["t"])
     assert np.allclose(t, 0.01 * np.arange(11), rtol=0, atol=1e-15)  # every 10 ms to 0.1 s
     mono = result["monolithic"]
-    for key in ("monolithic", "jacobi", "gauss_seidel", "iterative", "fmpy_ssp"):
+    for key in runs:
         assert len(result[key]["cart_x"]) == len(t) and len(result[key]["tip"]) == len(t)
         assert np.array(result[key]["tip"]).shape == (len(t), 2)
         # all approach the monolithic model: with 1 ms steps the tip is within 1e-4 m
-        # of it against a fall of 0.05 m (observed 1.9e-6 m Jacobi, 1.3e-8 m
-        # iterative); the cart, pushed only by the first swing, within 5e-5 m of its
-        # 1.34e-3 m travel (observed 1.7e-5 m Jacobi, 1.8e-6 m iterative: the
+        # of it against a fall of 0.05 m (observed 2.5e-6 m Jacobi, 1.3e-6 m
+        # Gauss-Seidel, 2.6e-7 m iterative); the cart, pushed only by the first swing,
+        # within 5e-5 m of its 1.84e-3 m travel (observed 1.6e-5, 2.8e-5 and 2.1e-6 m: the
         # first-order lag of the reaction)
         off = np.abs(np.array(result[key]["tip"]) - np.array(mono["tip"]))
         assert off.max() < 1e-4, key

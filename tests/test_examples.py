@@ -146,10 +146,10 @@ def test_cosim_cart_moves_the_cart_as_its_monolithic_run(tmp_path_factory):
     assert written(output, "CartBeam.ssp", "cart_beam.json") and list(cwd.iterdir()) == []
     assert "iterative" in stdout
     # the cart moves only by the beam's reaction, so its travel is the coupling's number:
-    # 1.34e-3 m at 0.1 s in the monolithic library model (beam + point-mass root on a
+    # 1.84e-3 m at 0.1 s in the monolithic library model (beam + point-mass root on a
     # rail).  The iterative master converges each step's coupling; left is the hold's
     # half-step lag of the root acceleration, first order in the 1 ms step (README,
-    # observed orders): 1 % of the travel bounds it (measured 0.13 %)
+    # observed orders): 1 % of the travel bounds it (measured 0.11 %)
     mono, cosim = result["monolithic"]["cart_x"][-1], result["iterative"]["cart_x"][-1]
     # it moved, along +x: the falling beam's centre of mass swings towards the root and
     # the horizontal momentum of cart + beam stays 0

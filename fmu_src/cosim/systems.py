@@ -146,10 +146,17 @@ class _Coupled:
 
 @dataclass(frozen=True)
 class CartBeam(_Coupled):
-    """A cart [kg] on a rail carrying a pinned beam (module docstring)."""
+    """A cart [kg] on a rail carrying a pinned beam (module docstring).
+
+    The default beam is the FMU's very flexible pendulum with Kelvin-Voigt damping of
+    20 ms: undamped, its motion over 2 s is so sensitive to small differences that the
+    masters did not converge towards the monolithic path at 2, 1 and 0.5 ms; damped,
+    the errors fall with the step (README, "Coupled systems").
+    """
 
     n_elements: int = 8
     cart_mass: float = 10.0
+    beam: dict = field(default_factory=lambda: dict(PENDULUM, damping=0.02))
     stop_time: float = 2.0
     observed = ("cart.x", "beam.tip.x", "beam.tip.y")
 
