@@ -4,9 +4,12 @@ The FMU of the pendulum (its defaults, ``--elements`` elements, internal step 1e
 built once.  Printed:
 
 1. instantiate + first doStep (1 ms) in a fresh interpreter, from a fresh extraction:
-   with numba's cache hit (the cache shipped in the FMU, an empty user cache directory:
-   a host like the build host) and missed (the shipped cache removed: another CPU,
-   Python or numba compiles once, into the user cache);
+   with numba's cache hit (the cache shipped in the FMU) on a host like the build host,
+   the first time (empty user caches: the shipped numba cache is copied into the user's,
+   the bundle's bytecode compiled and cached, ``fmu_src/runtime/bytecode.py``) and again
+   (the user caches as that left them: a host that ran the FMU before), and with the
+   numba cache missed (the shipped cache removed: another CPU, Python or numba compiles
+   once, into the user cache);
 2. the doStep loop (1000 communication steps of 1 ms, fmpy's ``FMU2Slave`` in this
    process, timed around the loop) against Exudyn's ``SolveDynamic`` of the same problem
    (bar <= 0.5) and the compiled library's ``simulate`` (1 ms output), and split per
@@ -16,7 +19,8 @@ built once.  Printed:
    nothing; medians of ``--repeats`` interleaved runs;
 3. ``fmpy.simulate_fmu`` end to end (1 s, recording the tip outputs ``tip.x``, ``tip.y``
    only, as the bar says; fmpy's defaults otherwise: extraction, modelDescription
-   validation, instantiation, 1000 doSteps) in a fresh interpreter, against the compiled
+   validation, instantiation, 1000 doSteps) in a fresh interpreter, the user's caches
+   as a first run left them (that run not counted), against the compiled
    library run of the same simulation (``simulate``, 1 ms output), both ways: end to end
    in a fresh interpreter too (from ``import ancf_model`` on: numba's import, its start
    and the cache load are paid by both; the bar), and warm in this process (numba
@@ -102,11 +106,13 @@ class Trivial(Fmi2Slave):
 '''
 
 
-def cold(fmu, miss):
-    """Instantiate (through initialization) and first-doStep times [s], fresh interpreter."""
+def cold(fmu, miss, caches):
+    """Instantiate (through initialization) and first-doStep times [s], fresh interpreter,
+    with the user's caches (numba's, the bundle's bytecode) in the folder ``caches``."""
     with tempfile.TemporaryDirectory() as tmp:
         env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}
-        env.update(NUMBA_CACHE_DIR=str(Path(tmp) / "cache"), TMPDIR=tmp)
+        env.update(NUMBA_CACHE_DIR=str(Path(caches) / "numba"), TMPDIR=tmp,
+                   XDG_CACHE_HOME=str(Path(caches) / "xdg"))
         out = subprocess.run([sys.executable, "-I", "-c", COLD, str(fmu),
                               "miss" if miss else "hit"], cwd=tmp, env=env,
                              capture_output=True, text=True, check=True, timeout=900)
@@ -182,11 +188,21 @@ def floor_per_step(fmu, workdir):
 
 
 def cold_start(fmu, repeats):
+    """Section 1: first instantiation on a host (empty user caches: the shipped numba
+    cache is copied, the bundle compiled), again (the caches as a first run left them),
+    and a numba cache miss (the shipped cache removed)."""
     print("== instantiate + first doStep, fresh interpreter and extraction [s] ==")
-    for label, miss in (("cache hit", False), ("cache miss", True)):
-        runs = [cold(fmu, miss) for _ in range(repeats if not miss else 1)]
-        print(f"  {label:>10}: instantiate {statistics.median(r[0] for r in runs):.2f}, "
-              f"first doStep {statistics.median(r[1] for r in runs):.2f}", flush=True)
+    with tempfile.TemporaryDirectory() as again:
+        cold(fmu, False, again)  # fills the user caches of "again"
+        for label, miss, shared in (("cache hit, first on the host", False, None),
+                                    ("cache hit, again", False, again),
+                                    ("cache miss", True, None)):
+            runs = []
+            for _ in range(repeats if not miss else 1):
+                with tempfile.TemporaryDirectory() as fresh:
+                    runs.append(cold(fmu, miss, shared or fresh))
+            print(f"  {label:>28}: instantiate {statistics.median(r[0] for r in runs):.2f}, "
+                  f"first doStep {statistics.median(r[1] for r in runs):.2f}", flush=True)
 
 
 def loop_section(fmu, n, repeats, tmp):
@@ -218,6 +234,8 @@ def end_to_end(fmu, n, repeats):
     """Section 3: simulate_fmu (tip outputs) against the library, cold and warm."""
     ends = {"fmu": [], "cold": [], "warm": []}
     with tempfile.TemporaryDirectory() as work:
+        fmu_run(fmu, work, TIP)  # the user's caches as after a first run (not counted)
+        library_cold(n, work)
         for _ in range(repeats):
             ends["fmu"].append(fmu_run(fmu, work, TIP)["wall"])
             ends["cold"].append(library_cold(n, work)["wall"])
