@@ -106,6 +106,9 @@ def test_3d_variables(fmu3d):
     for name in ("gravity_z", "root_z", "direction_x", "direction_y", "direction_z",
                  "tip.z", "tip.v_z", "root.F_z", "node[5].F_z", "node[5].z"):
         assert name in scalars
+    for axis in "xyz":  # the tip force inputs of every build (issue 8), 3D with F_z
+        tip = scalars[f"tip.F_{axis}"]
+        assert tip.get("causality") == "input" and tip.find("Real").get("unit") == "N"
     assert "angle" not in scalars and "node[6].x" not in scalars
     assert float(scalars["direction_x"].find("Real").get("start")) == 1.0
 
