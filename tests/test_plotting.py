@@ -91,8 +91,11 @@ def test_gif_has_the_expected_number_of_frames(pendulum, tmp_path):
     assert animation.animate(sim, path, model, max_frames=7, dpi=40) == 7
     with PIL.open(path) as im:
         assert im.n_frames == 7
-    # fewer outputs than max_frames: one frame per output
-    assert animation.animate(sim, tmp_path / "b.gif", max_frames=1000, dpi=30) == sim.t.size
+    # fewer outputs than max_frames: one frame per output (a short run: 11 outputs, so
+    # that drawing every frame of the 101 outputs does not dominate the test's time)
+    short = am.simulate(model, t_end=0.02, dt=2e-3, gravity=(0.0, -9.81))
+    assert animation.animate(short, tmp_path / "b.gif", max_frames=1000, dpi=30) \
+        == short.t.size == 11
 
 
 def test_mp4_has_the_requested_frames_and_duration(pendulum, tmp_path):
