@@ -31,7 +31,9 @@ def test_help_works(argv, capsys):
     # the issue: defaults and units in every help, the exit codes documented
     expected = {"--help": ["Exit codes: 0 success; 1 the FMU returned", "2 usage error"],
                 "simulate": ["[s]", "default", "--set NAME=VALUE", "Exits 1"],
-                "static": ["length [m] (default: 2.0)", "[Pa]", "(default: 16)", "Exits 1"],
+                "static": ["length along x [m] (default: 2.0 for a beam, 1.0 for a plate)",
+                           "[Pa]", "(default: 16)", "Exits 1", "plate48", "[N/m]",
+                           "(default: left=clamped"],
                 "build": ["(default: 8)", "(default: beam2d)"],
                 "sweep": ["stop time [s]", "(default: 8)", "Exits 1"]}.get(argv[0], [])
     for text in expected:
@@ -49,8 +51,85 @@ def test_static_prints_the_tip_of_mattiassons_cantilever(capsys, tmp_path):
     assert 1.0 - rows[-1, 1] / 2.0 == pytest.approx(0.55500, abs=5e-4)
 
 
+PLATE = ["static", "--element", "plate48", "--no-progress"]
+
+
+@pytest.mark.parametrize("element, rel", [
+    # the bicubic Hermite plate holds the beam's cubic deflection exactly; what is left is
+    # the geometric nonlinearity, ~(w/L)^2 = 1.3e-8 (measured -1.5e-8)
+    ("plate48", 1e-6),
+    # non-conforming elements at 4 x 2 cells: measured +5.2e-5 (plate36), -0.61 %
+    # (triangle27, Specht's, converging from below); bounds about twice that
+    ("plate36", 1e-4),
+    ("triangle27", 1e-2)])
+def test_static_plate_strip_under_an_end_line_load_is_a_cantilever(element, rel, tmp_path,
+                                                                  capsys):
+    """Clamped strip, free end line load q: w = q L^3 / (3 D), D = E h^3/(12 (1 - nu^2)).
+
+    nu = 0, so that the plate's D is the beam's E h^3/12 whatever the anticlastic
+    curvature of the free long edges does; w/L = 1.1e-4, the small-deflection limit.
+    """
+    table = tmp_path / "t.csv"
+    argv = ["static", "--element", element, "--nx", "4", "--ny", "2", "--length", "1",
+            "--width", "0.2", "--thickness", "0.01", "--youngs-modulus", "7e10",
+            "--poisson-ratio", "0", "--edge-load", "0", "0", "-2", "--steps", "1",
+            "--output", str(table), "--no-progress"]
+    assert exit_code(argv) == 0
+    out = capsys.readouterr().out
+    assert "tip.z [m]" in out and "D = E h^3/(12 (1 - nu^2)) = 5833.33 N m" in out
+    rows = np.loadtxt(table, delimiter=",", skiprows=1)
+    bending = 7e10 * 0.01**3 / 12.0
+    assert rows[-1, 3] == pytest.approx(-2.0 * 1.0**3 / (3.0 * bending), rel=rel)
+    # the tip stays on the centre line: to round-off on the symmetric rectangles; the
+    # triangles' diagonals break the symmetry (measured 4.9e-11 m, 4e-7 of w)
+    assert rows[-1, 2] == pytest.approx(0.1, abs=1e-9)
+
+
+def test_static_plate_is_the_librarys_load_history(tmp_path, capsys):
+    """Follower pressure and a tip force in 3 steps: the CLI maps options to library calls."""
+    import ancf_model as am
+    table, picture = tmp_path / "t.csv", tmp_path / "s.png"
+    argv = PLATE + ["--pressure", "-300", "--tip-force", "0", "0", "-50", "--steps", "3",
+                    "--support", "left=clamped", "--support", "bottom=simply-supported",
+                    "--output", str(table)]
+    assert exit_code(argv + ["--plot", str(picture)]) == 0
+    assert "pressure -300 Pa; tip force (0, 0, -50) N" in capsys.readouterr().out
+    rows = np.loadtxt(table, delimiter=",", skiprows=1)
+    plate = am.rectangular_plate("plate48", length=1.0, width=0.5, thickness=0.01, nx=4,
+                                 ny=2, youngs_modulus=7e10, poisson_ratio=0.33,
+                                 density=2700.0, supports={"left": "clamped",
+                                                           "bottom": "simply-supported"})
+    hist = am.load_history(plate, np.linspace(0.0, 1.0, 4), pressure=-300.0,
+                           forces={plate.tip_node: (0.0, 0.0, -50.0)})
+    # the same calls: equal to the 12 digits the table is written with
+    assert np.allclose(rows[:, 1:], hist.tip, rtol=1e-11, atol=1e-13)
+    # and the library's history is solve_static at the full load from the reference
+    full = am.solve_static(plate, pressure=-300.0, forces={plate.tip_node: (0, 0, -50.0)})
+    assert hist.tip[-1] == pytest.approx(full.tip, abs=1e-9)  # Newton tol 1e-10 of L
+    assert rows[-1, 3] < -1e-3 and picture.stat().st_size > 0
+
+
+def test_static_plate_that_cannot_carry_the_load_exits_1(capsys):
+    # 1e100 N/m on one 2-element strip: Newton diverges at every cut of the increment
+    argv = PLATE + ["--nx", "1", "--edge-load", "0", "0", "1e100", "--steps", "1"]
+    with np.errstate(all="ignore"):
+        assert exit_code(argv) == 1
+    captured = capsys.readouterr()
+    assert "ancf static: error: stopped at load factor 1" in captured.err
+    assert "diverge" in captured.err
+    # the one equilibrium found, the unloaded plate, is printed
+    assert captured.out.splitlines()[-1].split() == ["0.0000", "1", "0.25", "0"]
+
+
 @pytest.mark.parametrize("argv, text", [
     (["static", "--length", "-1"], "--length: must be a finite number > 0"),
+    (PLATE + ["--lam", "3"], "--lam: an option of beams, not of plate48"),
+    (["static", "--width", "1"], "--width: an option of plates, not of beam2d"),
+    (PLATE, "plate48 needs a load: --pressure"),
+    (PLATE + ["--pressure", "1", "--support", "middle=clamped"], "must be EDGE=KIND"),
+    (PLATE + ["--pressure", "1", "--poisson-ratio", "0.5"], "must be a number in [0, 0.5)"),
+    (PLATE + ["--ny", "3", "--tip-force", "0", "0", "1"], "odd --ny"),
+    (PLATE + ["--tip-force", "0", "1"], "plate48 needs 3 components"),
     (["static", "--tip-force", "1", "2", "3"], "needs 2 components"),
     (["static", "--lam", "1", "--tip-force", "0", "1"], "not allowed with"),
     (["static", "--plot", "x.gif"], "must end in .png"),

@@ -1,9 +1,10 @@
 """Static load histories: equilibria along a sequence of load factors.
 
 Each load factor ``f_k`` scales every given load (forces, torques, gravity,
-distributed load); the equilibrium at ``f_k`` starts from the one at
-``f_{k-1}`` (continuation), so a history follows one branch of a
-load-deflection curve and costs a few Newton iterations per point.
+distributed load; for plates the follower pressure, edge loads and edge
+moments); the equilibrium at ``f_k`` starts from the one at ``f_{k-1}``
+(continuation), so a history follows one branch of a load-deflection curve
+and costs a few Newton iterations per point.
 """
 from dataclasses import dataclass, field
 
@@ -61,7 +62,8 @@ def _factors(factors) -> np.ndarray:
 
 
 def load_history(model, factors, forces=None, torques=None, gravity=None, distributed=None,
-                 *, progress: bool = False, **options) -> LoadHistory:
+                 *, pressure=None, edge_loads=None, edge_moments=None,
+                 progress: bool = False, **options) -> LoadHistory:
     """Equilibria of ``model`` under the loads scaled by each of ``factors``.
 
     Parameters
@@ -73,6 +75,10 @@ def load_history(model, factors, forces=None, torques=None, gravity=None, distri
     forces, torques, gravity, distributed
         The loads at factor 1, as for :func:`~ancf_model.solve_static`:
         forces [N], torques [N m], gravity [m/s^2], distributed [N/m].
+    pressure, edge_loads, edge_moments
+        Plates, at factor 1, as for :func:`~ancf_model.solve_static`: the
+        follower pressure [Pa], ``{edge: (fx, fy, fz)}`` [N/m] and ``{edge: m}``
+        [N]; each scaled by the factor like the loads above.
     progress : bool
         Show a progress bar of the factors (default False; needs tqdm, the extra
         ``progress``); it does not change the result.
@@ -97,6 +103,9 @@ def load_history(model, factors, forces=None, torques=None, gravity=None, distri
         for factor in f:
             st = solve_static(model, _scaled(forces, factor), _scaled(torques, factor),
                               _scaled(gravity, factor), _scaled(distributed, factor),
+                              pressure=_scaled(pressure, factor),
+                              edge_loads=_scaled(edge_loads, factor),
+                              edge_moments=_scaled(edge_moments, factor),
                               q_start=q, **options)
             if not st.success:
                 message = f"stopped at load factor {factor:.6g}: {st.message}"

@@ -8,6 +8,8 @@ Subcommands::
                   [--set NAME=VALUE ...] [--input-file CSV] [--output CSV]
                   [--plot FILE] [--animate FILE]
     ancf static [--length L] [--elements N] [--lam LAMBDA | --tip-force FX FY [FZ]] ...
+    ancf static --element plate48|plate36|triangle27 [--nx NX] [--ny NY]
+                [--support EDGE=KIND ...] [--pressure P] [--edge-load FX FY FZ] ...
     ancf examples [NAME [ARGS ...]]
     ancf sweep MODEL.fmu (--grid NAME=VALUES ... | --sample NAME=LOW:HIGH ...)
                [--set NAME=VALUE ...] [--scheduler tcp://HOST:PORT | --workers N]
@@ -54,7 +56,7 @@ def parser() -> argparse.ArgumentParser:
     """
     top = argparse.ArgumentParser(
         prog="ancf", description="ANCF flexible beams and plates: build and simulate FMUs, "
-        "solve static beam cases, run the examples, run parameter sweeps on dask.",
+        "solve static beam and plate cases, run the examples, run parameter sweeps on dask.",
         epilog="Exit codes: 0 success; 1 the FMU returned Discard, Error or Fatal, or a "
                "solve, build, example or sweep run failed (or the sweep's scheduler cannot "
                "be reached); 2 usage error.  "
@@ -65,7 +67,7 @@ def parser() -> argparse.ArgumentParser:
     for name, add, summary, text in (
             ("simulate", commands.add_simulate, "simulate an FMU with fmpy",
              commands.SIMULATE_HELP),
-            ("static", static.add_static, "static equilibrium of a beam (library)",
+            ("static", static.add_static, "static equilibrium of a beam or plate (library)",
              static.HELP),
             ("examples", commands.add_examples, "list or run the examples",
              commands.EXAMPLES_HELP),

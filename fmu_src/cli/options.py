@@ -39,6 +39,11 @@ def finite(text: str) -> float:
     return _number(text, float, math.isfinite, "a finite number")
 
 
+def poisson(text: str) -> float:
+    """A Poisson's ratio: a number in [0, 0.5)."""
+    return _number(text, float, lambda x: 0.0 <= x < 0.5, "a number in [0, 0.5)")
+
+
 def count(text: str) -> int:
     """An integer >= 1."""
     return _number(text, int, lambda n: n >= 1, "an integer >= 1")

@@ -10,12 +10,16 @@ def pictures(args, model, hist, loads, mattiasson: bool) -> None:
     from matplotlib import colormaps
     from .simulate import say
     if args.plot is not None:
+        plate = getattr(model.mesh, "sizes", None) is not None
+        draw, body = (plotting.plot_plate, "plate") if plate else (plotting.plot_shape, "beam")
         ax = plotting.new_axes(model.dim, figsize=(6.5, 4.5))
         colors = colormaps["viridis"](np.linspace(0.0, 0.85, len(hist.results)))
         for color, factor, st in zip(colors, hist.load_factor, hist.results):
-            plotting.plot_shape(model, st.q, ax, label=f"load factor {factor:.2g}",
-                                color=color, title=f"{model.element.name} beam, "
-                                f"{model.n_elements} elements: shapes at the load steps")
+            draw(model, st.q, ax, label=f"load factor {factor:.2g}", color=color,
+                 title=f"{model.element.name} {body}, {model.n_elements} elements: "
+                       "shapes at the load steps")
+        if plate:
+            _plate_view(ax, model, hist)
         ax.figure.savefig(args.plot, dpi=110)
         say(f"wrote {args.plot}")
     if args.load_deflection is not None:
@@ -24,11 +28,25 @@ def pictures(args, model, hist, loads, mattiasson: bool) -> None:
         say(f"wrote {args.load_deflection}")
 
 
+def _plate_view(ax, model, hist) -> None:
+    """A low view; y ticks at the edges only and one z tick, at the largest deflection:
+    the equal scales make those ranges thin and more tick labels would overlap."""
+    z = np.concatenate([st.positions[:, 2] for st in hist.results])
+    extreme = float(z[np.argmax(np.abs(z))]) if z.size else 0.0
+    ax.view_init(elev=18, azim=-60)
+    y = model.mesh.positions[:, 1]
+    ax.set_yticks([float(y.min()), float(y.max())])
+    if extreme != 0.0:
+        ax.set_zticks([extreme])
+        ax.set_zticklabels([f"{extreme:.3g}"])
+    ax.xaxis.labelpad = 10
+
+
 def _curve(model, hist, loads, mattiasson: bool):
     """Tip displacements against the load; Mattiasson's points for his case."""
     from ancf_model import plotting
     from ancf_model.references import MATTIASSON_1981
-    rest = model.mesh.positions[model.tip_node]
+    rest = model.tip_point(model.q0)
     if mattiasson:
         force = next(iter(loads["forces"].values()))
         lam = hist.load_factor * -force[1] * model.length**2 / model.EI
