@@ -4,11 +4,13 @@
 :func:`ancf_model.jit.kernels.loop.run` once, evaluates what Python must (time
 functions of loads and prescribed motion, each at the times the numpy path
 evaluates them), factors the iteration matrix with the numpy code when the
-loop asks for it and keeps the stepper's state, counters and held
-factorization exactly as the numpy path leaves them.
+loop cannot (a matrix that is not finite or not positive definite: the numpy
+path's LU or its error) and keeps the stepper's state, counters and held
+factorization as the numpy path leaves them.
 """
 import numpy as np
 
+from ..solvers import linear
 from ..state import State
 from . import call, kernel_package
 
@@ -44,6 +46,25 @@ def element_arrays(model) -> tuple:
             _ints(model.dof_index), _floats(con))
 
 
+class CompiledFactor(linear.BandedFactor):
+    """A band Cholesky factor (LAPACK upper band storage) made by the compiled loop."""
+
+    def __init__(self, c: np.ndarray):  # (not super().__init__: ``c`` is factored)
+        self.cholesky, self._c = True, c
+
+
+def tangent_arrays(stepper) -> tuple:
+    """``(mass band, band sel, coef, flat, blocks, K band, C band, prev factor, factor q,
+    prev q)``: the iteration matrix's constants and working memory of the loop."""
+    mdl = stepper.model
+    p, n_e = mdl.pattern, mdl.element.element_dofs
+    band = (p.u + 1, p.n_red)
+    return (_floats(stepper._mass_band), _ints(p.sel[p.band_sel]), _floats(p.coef[p.band_sel]),
+            _ints(p.band_flat), np.zeros((mdl.block_dofs.shape[0], n_e, n_e)),
+            np.zeros(band), np.zeros(band), np.zeros(band), np.zeros(mdl.n_dof),
+            np.zeros(mdl.n_dof))
+
+
 def part_arrays(model) -> tuple:
     """Point masses and springs of :class:`ancf_model.attachments.Parts` as arrays."""
     p, d = model.parts, model.dim
@@ -68,13 +89,15 @@ class CompiledSteps:
         self.fcfg = _floats([0.0, 0.0, 0.0, 0.0, stepper.newton_tol * mdl.length,
                              REFACTOR_RATE])
         self.elem, self.prt = element_arrays(mdl), part_arrays(mdl)
+        self.tan = tangent_arrays(stepper)
+        self.c = np.zeros_like(self.tan[5])  # the factor the loop solves with
         rows = mdl.free_rows
         self.tmap = (_ints(rows), _ints(mdl.target), _floats(mdl.coef))
         n = mdl.n_dof
         self.wk = (np.zeros(n), np.zeros((n // d, 2 * d)), np.zeros((n // d, 2 * d)),
                    np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(mdl.n_red),
                    np.zeros(n), np.zeros((6 * mdl.element.n_gauss + 8) * d))
-        self.ints, self.flts = np.zeros(10, dtype=_I), np.zeros(4)
+        self.ints, self.flts = np.zeros(loop.N_INTS, dtype=_I), np.zeros(5)
         self._packed = (None, None)
         self.no_drive = (_ints(mdl.prescribed_dofs), np.zeros((0, 0)), np.zeros((0, 0)),
                          np.zeros((0, 0)))
@@ -128,14 +151,16 @@ class CompiledSteps:
         return (self.no_drive[0], *(_floats([d[k] for d in drives]) for k in range(3)))
 
     def _factor_arrays(self):
-        """``(c, lu, piv)`` of the stepper's held factor and its kind (0: none)."""
+        """``(c, lu, piv)`` of the stepper's held factor and its kind (0: none); a band
+        Cholesky factor is copied into the loop's ``c``."""
         f = self.stepper._factor
-        empty = (np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(1, dtype=_I))
+        empty = (np.zeros((1, 1)), np.zeros(1, dtype=_I))
         if f is None:
-            return empty, 0
+            return (self.c, *empty), 0
         if f.cholesky:
-            return (_floats(f._c), empty[1], empty[2]), 1
-        return (empty[0], _floats(f._lu[0]), _ints(f._lu[1])), 2
+            self.c[:] = f._c
+            return (self.c, *empty), 1
+        return (self.c, _floats(f._lu[0]), _ints(f._lu[1])), 2
 
     def run(self, targets, keep=None) -> int:
         """Steps to each of ``targets`` (increasing times [s]) in turn.
@@ -149,9 +174,10 @@ class CompiledSteps:
         self.fcfg[:4] = self._coefficients(st.rho_inf)  # import_state may change rho_inf
         s = st.state
         ints[:] = 0
+        ints[loop.I_CSEQ] = ints[loop.I_PSEQ] = -1
         fac, ints[loop.I_FACTOR] = self._factor_arrays()
-        flts[:] = (s.t, st.work, -1.0, st._factor_h)
-        self._made = [(-1, (st._factor, st._factor_q, st._factor_h))]
+        flts[:] = (s.t, st.work, -1.0, st._factor_h, 0.0)
+        self._made = [(-1, -1, (st._factor, st._factor_q, st._factor_h))]
         self._fstart = ints[loop.I_FACTOR]
         loads, drive, values, n_ok = self._loads(targets)
         self.records, self.done = [], 0
@@ -162,8 +188,8 @@ class CompiledSteps:
         rec = self._buffers(keep, n_ok, s.q.size)
         while True:
             code = call(loop.run, (self.cfg, self.fcfg, times, *self.elem, *self.prt,
-                                   *self.tmap, *loads, *drive, *fac, *state, *self.wk, *rec,
-                                   ints, flts))
+                                   *self.tmap, *loads, *drive, *self.tan, *fac, *state,
+                                   *self.wk, *rec, ints, flts))
             if code != loop.NEED_FACTOR:
                 break
             try:
@@ -183,7 +209,8 @@ class CompiledSteps:
         return flags, np.zeros(m), np.zeros((m, n_dof)), np.zeros((m, n_dof)), np.zeros(m)
 
     def _refactor(self, times, state):
-        """Factor at the loop's iterate (numpy code); None with ``message`` if singular."""
+        """Factor at the loop's iterate (numpy code: the loop found the matrix not finite
+        or not positive definite); None with ``message`` if singular."""
         st, ints, i = self.stepper, self.ints, int(self.ints[loop.I_STEP])
         h = float(times[i] - self.flts[loop.F_T])  # a Python float, as on the numpy path
         q = self.wk[2][:, :st.model.dim].ravel().copy()
@@ -196,15 +223,23 @@ class CompiledSteps:
             return None
         fac, ints[loop.I_FACTOR] = self._factor_arrays()
         ints[loop.I_FRESH], self.flts[loop.F_PREV], self.flts[loop.F_FH] = 1, -1.0, h
-        self._made.append((i, (st._factor, st._factor_q, st._factor_h)))
+        self._made.append((i, int(ints[loop.I_SEQ]), (st._factor, st._factor_q, st._factor_h)))
+        ints[loop.I_SEQ] += 1
         return fac
 
     def snapshot_before_failure(self):
         """The stepper's snapshot (``GeneralizedAlpha._snapshot``) as it was before the
         attempt of the last :meth:`run` that failed: its state, and the factorization
         held then (later ones were made by the failed attempt)."""
-        st, i = self.stepper, int(self.ints[loop.I_STEPS])
-        factor, factor_q, factor_h = [f for k, f in self._made if k < i][-1]
+        st, i, ints, tan = self.stepper, int(self.ints[loop.I_STEPS]), self.ints, self.tan
+        made = [(seq, f) for k, seq, f in self._made if k < i]
+        for seq, step, c, q, h in ((ints[loop.I_CSEQ], ints[loop.I_CSTEP], self.c, tan[8],
+                                    self.flts[loop.F_FH]),
+                                   (ints[loop.I_PSEQ], ints[loop.I_PSTEP], tan[7], tan[9],
+                                    self.flts[loop.F_PH])):
+            if seq >= 0 and step < i:  # the loop's factors made before step i
+                made.append((int(seq), (CompiledFactor(c.copy()), q.copy(), float(h))))
+        factor, factor_q, factor_h = max(made, key=lambda m: m[0])[1]
         if not self._fstart:
             factor = None
         return st.state, st.work, factor, factor_q, factor_h, st._loads_now
@@ -217,6 +252,10 @@ class CompiledSteps:
                         for k in range(int(ints[loop.I_REC]))]
         self._fstart = ints[loop.I_FSTART] if code == loop.FAILED else ints[loop.I_FACTOR]
         st.n_newton += int(ints[loop.I_NEWTON])
+        st.n_factorizations += int(ints[loop.I_NFACT])
+        if ints[loop.I_FACTOR] != 0 and ints[loop.I_CSEQ] >= 0:  # the loop's is the latest
+            st._factor = CompiledFactor(self.c.copy())
+            st._factor_q, st._factor_h = self.tan[8].copy(), float(flts[loop.F_FH])
         st.n_steps += done
         st.work = float(flts[loop.F_WORK])
         if ints[loop.I_FACTOR] == 0:

@@ -146,6 +146,22 @@ def damp2d(x, xv, con, el, n, strain, st):
 
 
 @njit(**INLINE)
+def jacobian3d(a, b, h, h1, jac):
+    """``jac`` (3, 6): the curvature vector's Jacobian w.r.t. ``(r', r'')``
+    (beam3d.curvature_gradient), ``h = |a|^-p``, ``h1 = dh / d(a.a)``."""
+    cr = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+    for i in range(3):
+        for j in range(3):
+            jac[i, j] = 2.0 * h1 * cr[i] * a[j]
+            jac[i, 3 + j] = 0.0
+    for (i, j, m) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):  # [v]x: (i, j) -> -v_m
+        jac[i, j] -= h * -b[m]
+        jac[j, i] -= h * b[m]
+        jac[i, 3 + j] = h * -a[m]
+        jac[j, 3 + i] = h * a[m]
+
+
+@njit(**INLINE)
 def damp3d(x, xv, con, el, n, strain, st):
     """Point stack of the Kelvin-Voigt force of one spatial element (BeamElement.damping)."""
     p = 2.0 if strain == ELASTIC_LINE else 3.0
@@ -156,16 +172,7 @@ def damp3d(x, xv, con, el, n, strain, st):
         g = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
         h = g ** (-0.5 * p)
         h1 = -0.5 * p * h / g
-        cr = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-        for i in range(3):
-            for j in range(3):
-                jac[i, j] = 2.0 * h1 * cr[i] * a[j]
-                jac[i, 3 + j] = 0.0
-        for (i, j, m) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):  # [v]x: (i, j) -> -v_m
-            jac[i, j] -= h * -b[m]
-            jac[j, i] -= h * b[m]
-            jac[i, 3 + j] = h * -a[m]
-            jac[j, 3 + i] = h * a[m]
+        jacobian3d(a, b, h, h1, jac)
         e_dot = fe * (a[0] * va[0] + a[1] * va[1] + a[2] * va[2])
         axial = con[4, el, gq] * e_dot
         for c in range(6):

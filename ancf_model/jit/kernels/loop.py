@@ -3,12 +3,19 @@
 One call runs the steps to ``times[i], times[i+1], ...`` exactly as
 :meth:`GeneralizedAlpha._attempt` and ``_newton`` do (predictor, modified
 Newton with the same convergence and refactorization rules, Newmark
-update, the work of loads and drives), until every step is done, a
-factorization of the iteration matrix is needed, or a step fails.  The
-factorization is left to the caller (the numpy code of
-:mod:`ancf_model.solvers.linear`, so both paths factor the same matrix);
-the loop then resumes where it stopped, mid-Newton if need be, from the
-counters in ``ints`` / ``flts`` and the arrays of ``wk``.
+update, the work of loads and drives, and the refactorizations: the
+iteration matrix of :mod:`.tangent` and the band Cholesky of :mod:`.parts`),
+until every step is done or a step fails.  A matrix that is not finite or
+not positive definite is left to the caller (the numpy code of
+:mod:`ancf_model.solvers.linear`, its dense LU or its error): the loop returns
+NEED_FACTOR and then resumes where it stopped, mid-Newton, from the counters
+in ``ints`` / ``flts`` and the arrays of ``wk``.
+
+For a failed step the caller needs the factorization held when the step
+began: the loop keeps a copy of the factor it overwrites first in a step
+(``tan``'s ``prev`` arrays).  Factorizations are numbered (``ints[I_SEQ]``,
+shared with the caller's) so that the caller finds the latest one made
+before a step.
 
 The residual is that of :func:`ancf_model.system.dynamic_residual` minus
 the external force, in the same order of terms: elements (fused inertia
@@ -19,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from . import beams, parts
+from . import beams, parts, tangent
 from .options import JIT
 
 #: return codes of :func:`run`
@@ -30,8 +37,13 @@ NOT_CONVERGED, NOT_FINITE = 1, 2
 #: Newton iterations, accepted steps, factor kind (0 none, 1 band Cholesky, 2 dense LU),
 #: failure code, factor kind at the start of the current step, states recorded
 I_STEP, I_PHASE, I_K, I_FRESH, I_NEWTON, I_STEPS, I_FACTOR, I_FAIL, I_FSTART, I_REC = range(10)
-#: slots of ``flts``: time, work, previous correction (-1: none), step of the factor
-F_T, F_WORK, F_PREV, F_FH = range(4)
+#: more slots of ``ints``: factorizations made by the loop, the next factorization's
+#: number, number and step of the loop's factor (-1: none), of its kept previous one
+I_NFACT, I_SEQ, I_CSEQ, I_CSTEP, I_PSEQ, I_PSTEP = range(10, 16)
+N_INTS = 16
+#: slots of ``flts``: time, work, previous correction (-1: none), step of the factor,
+#: step of the kept previous factor
+F_T, F_WORK, F_PREV, F_FH, F_PH = range(5)
 #: slots of ``cfg``: dimension, strain model, curved, Gauss points, element damping,
 #: spring damping, any damping, max Newton iterations, prescribed motion
 C_DIM, C_STRAIN, C_CURVED, C_NGAUSS, C_EDAMP, C_SDAMP, C_DAMPED, C_MAXIT, C_DRIVE = range(9)
@@ -164,14 +176,40 @@ def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
 
 
 @njit(**JIT)
-def newton(cfg, fcfg, h, i, elem, prt, tmap, loads, fac, wk, ints, flts):
+def factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts) -> bool:
+    """Factor the iteration matrix at the iterate ``wk[2]`` into ``fac[0]``; False (and
+    no factor of the loop's) when it is not finite or not positive definite."""
+    c, prev, q, pq = fac[0], tan[7], tan[8], tan[9]
+    if ints[I_CSEQ] >= 0 and ints[I_CSTEP] < i:  # held when step i began: keep a copy
+        prev[:, :] = c
+        pq[:] = q
+        ints[I_PSEQ], ints[I_PSTEP], flts[F_PH] = ints[I_CSEQ], ints[I_CSTEP], flts[F_FH]
+    ints[I_CSEQ] = -1
+    nodal = wk[2]
+    law = (cfg[C_DIM], cfg[C_STRAIN], cfg[C_NGAUSS], cfg[C_EDAMP], cfg[C_DAMPED])
+    if not (tangent.iteration_matrix(law, fcfg, h, elem, prt, tan, nodal, c)
+            and parts.band_cholesky(c)):
+        return False
+    dim = cfg[C_DIM]
+    for row in range(nodal.shape[0]):
+        for x in range(dim):
+            q[row * dim + x] = nodal[row, x]
+    ints[I_CSEQ], ints[I_CSTEP], ints[I_SEQ] = ints[I_SEQ], i, ints[I_SEQ] + 1
+    ints[I_NFACT] += 1
+    ints[I_FACTOR], ints[I_FRESH], flts[F_PREV], flts[F_FH] = 1, 1, -1.0, h
+    return True
+
+
+@njit(**JIT)
+def newton(cfg, fcfg, h, i, elem, prt, tmap, loads, tan, fac, wk, ints, flts):
     """Iterate from the current counters; DONE when converged, else NEED_FACTOR/FAILED."""
     ext, torque, dependent = loads[0], loads[3], loads[4]
     li = i if ext.shape[0] > 1 else 0
     tol = fcfg[G_TOL]
     while ints[I_K] < cfg[C_MAXIT]:
         if ints[I_FACTOR] == 0 or abs(h - flts[F_FH]) > 1e-9 * h:
-            return NEED_FACTOR
+            if not factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts):
+                return NEED_FACTOR
         residual(cfg, elem, prt, wk[2], wk[3], ext[li], torque[li], dependent[li] != 0,
                  wk[6], wk[8], wk[9])
         err = correct(cfg, fcfg, h, fac, tmap, ints, wk)
@@ -211,7 +249,8 @@ def record(i, state, rec, ints, flts):
 
 
 @njit(**JIT)
-def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, fac, state, wk, rec, ints, flts):
+def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, tan, fac, state, wk, rec, ints,
+          flts):
     """Steps to ``times[ints[I_STEP]:]``; returns DONE, NEED_FACTOR or FAILED (see module).
 
     ``rec = (keep, t, q, v, work)``: the states after the steps ``i`` with ``keep[i]``
@@ -224,7 +263,7 @@ def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, fac, state, wk, rec, 
             predictor(cfg, fcfg, h, i, drive, state, wk)
             ints[I_FSTART] = ints[I_FACTOR]
             ints[I_PHASE], ints[I_K], ints[I_FRESH], flts[F_PREV] = 1, 0, 0, -1.0
-        code = newton(cfg, fcfg, h, i, elem, prt, tmap, loads, fac, wk, ints, flts)
+        code = newton(cfg, fcfg, h, i, elem, prt, tmap, loads, tan, fac, wk, ints, flts)
         if code != DONE:
             if code == FAILED:
                 ints[I_PHASE] = 0
@@ -241,14 +280,18 @@ def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, fac, state, wk, rec, 
 @njit(**JIT)
 def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, mass_nodes, masses, sp_nodes,
         others, anchors, k, c, rest, d0, free_rows, target, coef, ext, applied, has_applied,
-        torque, dependent, p, dq, dv, da, fac_c, fac_lu, fac_piv, q, v, a, u, base, nodal, vm,
-        vm0, pred, r, z, tmp, scratch, keep, rec_t, rec_q, rec_v, rec_w, ints, flts):
+        torque, dependent, p, dq, dv, da, mass_band, band_sel, band_coef, band_flat, blocks,
+        kband, cband, prev_c, fac_q, prev_q, fac_c, fac_lu, fac_piv, q, v, a, u, base, nodal,
+        vm, vm0, pred, r, z, tmp, scratch, keep, rec_t, rec_q, rec_v, rec_w, ints, flts):
     """:func:`steps` with its groups of arguments flattened (numba's dispatcher types
     arrays quickly, tuples slowly)."""
     return steps(cfg, fcfg, times, (G_dyn, G, index, dof_index, con),
                  (mass_nodes, masses, sp_nodes, others, anchors, k, c, rest, d0),
                  (free_rows, target, coef), (ext, applied, has_applied, torque, dependent),
-                 (p, dq, dv, da), (fac_c, fac_lu, fac_piv), (q, v, a),
+                 (p, dq, dv, da),
+                 (mass_band, band_sel, band_coef, band_flat, blocks, kband, cband, prev_c,
+                  fac_q, prev_q),
+                 (fac_c, fac_lu, fac_piv), (q, v, a),
                  (u, base, nodal, vm, vm0, pred, r, z, tmp, scratch),
                  (keep, rec_t, rec_q, rec_v, rec_w),
                  ints, flts)

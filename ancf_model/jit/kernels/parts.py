@@ -3,10 +3,11 @@
 The same laws as :mod:`ancf_model.system` (point masses, springs and
 dampers), :func:`ancf_model.loads.torque_force` and
 :mod:`ancf_model.solvers.linear` (the solve with a band Cholesky factor of
-LAPACK's ``dpbtrf`` or a dense LU factor of ``getrf``), and the support map
-``T`` of :meth:`Model.reduce` / :meth:`Model.lift`.  The factorizations
-themselves stay in numpy/LAPACK (:mod:`ancf_model.solvers.linear`): the
-compiled loop solves with the factor the numpy path computes.
+LAPACK's ``dpbtrf`` or a dense LU factor of ``getrf``), the band Cholesky
+factorization itself (LAPACK's unblocked ``dpbtf2``, which ``dpbtrf`` runs for the
+narrow bands of beams), and the support map ``T`` of :meth:`Model.reduce` /
+:meth:`Model.lift`.  The dense LU of a matrix that is not positive definite stays in
+scipy (:mod:`ancf_model.solvers.linear`), called back by the loop.
 """
 import math
 
@@ -97,6 +98,34 @@ def add_lifted(free_rows, target, coef, z, u):
     """``u += T z`` (Model.lift)."""
     for row in free_rows:
         u[row] += coef[row] * z[target[row]]
+
+
+@njit(**JIT)
+def band_cholesky(ab) -> bool:
+    """``A = U^T U`` in place, ``A`` and ``U`` in LAPACK upper band storage (u + 1, n).
+
+    The column order of LAPACK's ``dpbtf2`` (scale row ``j`` of ``U`` by ``1 / U_jj``,
+    then the rank-one update of the trailing band, as ``dsyr``).  Returns False,
+    leaving ``ab`` partly overwritten, when a pivot is not positive (or is nan): the
+    matrix is not positive definite.
+    """
+    kd, n = ab.shape[0] - 1, ab.shape[1]
+    for j in range(n):
+        ajj = ab[kd, j]
+        if not ajj > 0.0:
+            return False
+        ajj = math.sqrt(ajj)
+        ab[kd, j] = ajj
+        kn = min(kd, n - 1 - j)
+        r = 1.0 / ajj
+        for m in range(1, kn + 1):  # U[j, j + m] = A[j, j + m] / U[j, j]
+            ab[kd - m, j + m] *= r
+        for m2 in range(1, kn + 1):  # A[j+m1, j+m2] -= U[j, j+m1] U[j, j+m2], m1 <= m2
+            t = -ab[kd - m2, j + m2]
+            if t != 0.0:
+                for m1 in range(1, m2 + 1):
+                    ab[kd + m1 - m2, j + m2] += ab[kd - m1, j + m1] * t
+    return True
 
 
 @njit(**JIT)
