@@ -90,15 +90,14 @@ CASES += [("beam2d", "elastic-line", True), ("beam3d", "green", True)]
 
 
 @pytest.mark.parametrize("element, strain, curved", CASES)
-def test_iteration_matrix_equals_the_numpy_assembly(element, strain, curved, monkeypatch):
+def test_iteration_matrix_equals_the_numpy_assembly(element, strain, curved):
     model = _curved_with_parts(element) if curved else _straight(element, strain)
     stepper = am.GeneralizedAlpha(model, h_max=1e-3, rho_inf=0.7, jit=True)
     assert stepper.path == "numba"
     rng = np.random.default_rng(5)
     q = model.q0 + 0.05 * rng.normal(size=model.n_dof)  # a deformed, stretched state
     h = 2e-3
-    monkeypatch.setattr(linear, "factorize", lambda model, ab: ab)  # the matrix itself
-    ref = stepper._iteration_factor(q, h, stepper.rho_inf)
+    ref = stepper._iteration_matrix(q, h, stepper.rho_inf)  # what the numpy path factors
     run = stepper._jit
     nodal = np.zeros_like(run.wk[2])
     nodal[:, :model.dim] = q.reshape(-1, model.dim)

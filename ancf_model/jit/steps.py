@@ -10,9 +10,10 @@ factorization as the numpy path leaves them.
 """
 import numpy as np
 
+from ..loads import same_loads
 from ..solvers import linear
 from ..state import State
-from . import call, kernel_package
+from . import CompileFailed, call, kernel_package
 
 beams = loop = None  # the kernel modules, bound by _bind (importing them imports numba)
 
@@ -49,6 +50,10 @@ def element_arrays(model) -> tuple:
 class CompiledFactor(linear.BandedFactor):
     """A band Cholesky factor (LAPACK upper band storage) made by the compiled loop."""
 
+    #: the held q-dependent loads whose load stiffness it has: none (those the numpy code
+    #: factors, see GeneralizedAlpha._iteration_factor)
+    loads = None
+
     def __init__(self, c: np.ndarray):  # (not super().__init__: ``c`` is factored)
         self.cholesky, self._c = True, c
 
@@ -84,7 +89,7 @@ class CompiledSteps:
         self.cfg = _ints([d, beams.GREEN if mdl.strain == "green" else beams.ELASTIC_LINE,
                           mdl.constants["curved"], mdl.element.n_gauss,
                           mdl.constants["damped"], np.any(mdl.parts.c > 0.0),
-                          stepper._damped, stepper.max_iter, bool(mdl.prescribed)])
+                          stepper._damped, stepper.max_iter, bool(mdl.prescribed), 0])
         self._coefficients = coefficients
         self.fcfg = _floats([0.0, 0.0, 0.0, 0.0, stepper.newton_tol * mdl.length,
                              REFACTOR_RATE])
@@ -101,6 +106,27 @@ class CompiledSteps:
         self._packed = (None, None)
         self.no_drive = (_ints(mdl.prescribed_dofs), np.zeros((0, 0)), np.zeros((0, 0)),
                          np.zeros((0, 0)))
+
+    def iteration_factor(self, q, h, rho_inf, held=None):
+        """The factorization the loop makes at ``q`` [m, 1] for the step ``h`` [s] (for
+        :meth:`GeneralizedAlpha.import_state`: the state continues as it would have); the
+        numpy path's (LU, or LinAlgError) where the loop would leave it to that, as with
+        held q-dependent loads ``held`` (their load stiffness)."""
+        st, d = self.stepper, self.stepper.model.dim
+        if held is not None:
+            return st._iteration_factor(q, h, rho_inf, held)
+        fcfg = self.fcfg.copy()
+        fcfg[:4] = self._coefficients(rho_inf)
+        nodal = np.zeros_like(self.wk[2])
+        nodal[:, :d] = np.reshape(q, (-1, d))
+        c = np.zeros_like(self.c)
+        try:
+            ok = call(loop.factorize, (self.cfg, fcfg, float(h), *self.elem, *self.prt,
+                                       *self.tan[:7], nodal, c))
+        except CompileFailed as err:  # the numpy path from now on, as _compiled does
+            st._jit, st.path, st.jit_reason = None, "numpy", str(err)
+            ok = False
+        return CompiledFactor(c) if ok else st._iteration_factor(q, h, rho_inf, held)
 
     def _loads(self, targets):
         """Step loads and drive of ``targets``: ``(loads, drive, values, n_ok)``.
@@ -172,7 +198,10 @@ class CompiledSteps:
         """
         st, ints, flts = self.stepper, self.ints, self.flts
         self.fcfg[:4] = self._coefficients(st.rho_inf)  # import_state may change rho_inf
-        s = st.state
+        s, held = st.state, st.loading.held_dependent()
+        if st._factor is not None and not same_loads(st._factor.loads, held):
+            st._factor = None  # as GeneralizedAlpha._attempt: not the loads' stiffness now
+        self.cfg[loop.C_LOADK] = held is not None
         ints[:] = 0
         ints[loop.I_CSEQ] = ints[loop.I_PSEQ] = -1
         fac, ints[loop.I_FACTOR] = self._factor_arrays()

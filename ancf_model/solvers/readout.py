@@ -107,9 +107,10 @@ class StateAccess:
         values = NodalLoads(*(np.array(data[k], dtype=float) for k in NodalLoads._fields))
         if data["factor_q"] is not None:
             try:
-                factor = self._iteration_factor(data["factor_q"], data["factor_h"],
-                                                data["rho_inf"],
-                                                self.loading.held_dependent(values))
+                make = self._iteration_factor if self._jit is None else \
+                    self._jit.iteration_factor  # the path's own factorization
+                factor = make(data["factor_q"], data["factor_h"], data["rho_inf"],
+                              self.loading.held_dependent(values))
             except (np.linalg.LinAlgError, ArithmeticError, FloatingPointError) as err:
                 raise ValueError(f"state fields factor_q, factor_h give no usable iteration "
                                  f"matrix ({type(err).__name__}: {err})") from None

@@ -6,6 +6,6 @@ copy as a top-level package named by the content of these files
 function's module name, serves every FMU built from the same sources.
 :func:`ancf_model.jit.kernel_package` finds the package in use.
 """
-from . import beams, loop, parts
+from . import beams, loop, parts, tangent
 
-__all__ = ["beams", "loop", "parts"]
+__all__ = ["beams", "loop", "parts", "tangent"]

@@ -45,8 +45,10 @@ N_INTS = 16
 #: step of the kept previous factor
 F_T, F_WORK, F_PREV, F_FH, F_PH = range(5)
 #: slots of ``cfg``: dimension, strain model, curved, Gauss points, element damping,
-#: spring damping, any damping, max Newton iterations, prescribed motion
-C_DIM, C_STRAIN, C_CURVED, C_NGAUSS, C_EDAMP, C_SDAMP, C_DAMPED, C_MAXIT, C_DRIVE = range(9)
+#: spring damping, any damping, max Newton iterations, prescribed motion, load stiffness
+#: (held q-dependent loads: the caller factors, its matrix has their load stiffness)
+(C_DIM, C_STRAIN, C_CURVED, C_NGAUSS, C_EDAMP, C_SDAMP, C_DAMPED, C_MAXIT, C_DRIVE,
+ C_LOADK) = range(10)
 #: slots of ``fcfg``: alpha_m, alpha_f, gamma, beta, Newton tolerance [m], refactor rate
 G_AM, G_AF, G_GAMMA, G_BETA, G_TOL, G_RATE = range(6)
 
@@ -178,7 +180,10 @@ def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
 @njit(**JIT)
 def factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts) -> bool:
     """Factor the iteration matrix at the iterate ``wk[2]`` into ``fac[0]``; False (and
-    no factor of the loop's) when it is not finite or not positive definite."""
+    no factor of the loop's) when it is not finite or not positive definite, or when
+    held q-dependent loads add their load stiffness (``cfg[C_LOADK]``)."""
+    if cfg[C_LOADK] != 0:
+        return False
     c, prev, q, pq = fac[0], tan[7], tan[8], tan[9]
     if ints[I_CSEQ] >= 0 and ints[I_CSTEP] < i:  # held when step i began: keep a copy
         prev[:, :] = c
@@ -295,3 +300,17 @@ def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, mass_nodes, masses, s
                  (u, base, nodal, vm, vm0, pred, r, z, tmp, scratch),
                  (keep, rec_t, rec_q, rec_v, rec_w),
                  ints, flts)
+
+
+@njit(**JIT)
+def factorize(cfg, fcfg, h, G_dyn, G, index, dof_index, con, mass_nodes, masses, sp_nodes,
+              others, anchors, k, c, rest, d0, mass_band, band_sel, band_coef, band_flat,
+              blocks, kband, cband, nodal, fac_c) -> bool:
+    """The loop's factorization (:func:`factor`) of the iteration matrix at ``nodal``'s rows
+    into ``fac_c``, alone (a stepper's state taken back); False as :func:`factor`."""
+    law = (cfg[C_DIM], cfg[C_STRAIN], cfg[C_NGAUSS], cfg[C_EDAMP], cfg[C_DAMPED])
+    tan = (mass_band, band_sel, band_coef, band_flat, blocks, kband, cband)
+    return (tangent.iteration_matrix(law, fcfg, h, (G_dyn, G, index, dof_index, con),
+                                     (mass_nodes, masses, sp_nodes, others, anchors, k, c,
+                                      rest, d0), tan, nodal, fac_c)
+            and parts.band_cholesky(fac_c))

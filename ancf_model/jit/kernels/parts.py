@@ -132,11 +132,11 @@ def band_cholesky(ab) -> bool:
 def band_solve(c, b):
     """Solve ``U^T U x = b`` in place, ``U`` in LAPACK upper band storage (dpbtrs)."""
     kd, n = c.shape[0] - 1, c.shape[1]
-    for j in range(n):  # U^T y = b
+    for j in range(n):  # U^T y = b: dtbsv's sums in its order, each y_j sent on at once
+        b[j] = b[j] / c[kd, j]  # (the dependency chain: one update per y_j, not kd)
         t = b[j]
-        for i in range(max(0, j - kd), j):
-            t -= c[kd + i - j, j] * b[i]
-        b[j] = t / c[kd, j]
+        for m in range(1, min(kd, n - 1 - j) + 1):
+            b[j + m] -= c[kd - m, j + m] * t
     for j in range(n - 1, -1, -1):  # U x = y
         if b[j] != 0.0:
             b[j] /= c[kd, j]

@@ -159,19 +159,20 @@ def point_damping(dim, strain, x, con, el, g, n, hp, jac, ge):
 
 
 @njit(**INLINE)
-def element_matrix(G, el, n, dim, hp, g, out):
-    """``out[i x, j y] += sum_pq D[g, p, i] hp[p x, q y] D[g, q, j]`` at Gauss point ``g``
-    (``D[g, p] = G[el, p n + g]``, p: r' or r''), as assembly.element_matrix sums."""
+def element_matrix(G, el, n, dim, hp, g, t, out):
+    """``out[i x, j y] += sum_p D[g, p, i] sum_q hp[p x, q y] D[g, q, j]`` at Gauss point
+    ``g`` (``D[g, p] = G[el, p n + g]``, p: r' or r''): assembly.element_matrix's sum,
+    contracted over ``q`` first into ``t`` (2 dim, 4 dim)."""
+    for px in range(2 * dim):
+        for j in range(4):
+            d0, d1 = G[el, g, j], G[el, n + g, j]
+            for y in range(dim):
+                t[px, j * dim + y] = hp[px, y] * d0 + hp[px, dim + y] * d1
     for i in range(4):
+        d0, d1 = G[el, g, i], G[el, n + g, i]
         for x in range(dim):
-            for j in range(4):
-                for y in range(dim):
-                    s = 0.0
-                    for p in range(2):
-                        for q in range(2):
-                            s += G[el, p * n + g, i] * hp[p * dim + x, q * dim + y] * \
-                                G[el, q * n + g, j]
-                    out[i * dim + x, j * dim + y] += s
+            for col in range(4 * dim):
+                out[i * dim + x, col] += d0 * t[x, col] + d1 * t[dim + x, col]
 
 
 @njit(**JIT)
@@ -184,6 +185,7 @@ def element_blocks(dim, strain, n, G, index, con, nodal, damping, blocks):
     he = np.empty((dim, dim))
     jac = np.empty((3, 2 * dim))
     gw, ge = np.empty(2 * dim), np.empty(dim)
+    t = np.empty((2 * dim, 4 * dim))
     for el in range(G.shape[0]):
         for j in range(4):
             for c in range(dim):
@@ -201,7 +203,7 @@ def element_blocks(dim, strain, n, G, index, con, nodal, damping, blocks):
                 point_damping(dim, strain, x, con, el, g, n, hp, jac, ge)
             else:
                 point_hessian(dim, strain, x, con, el, g, n, hp, gw, ge, he)
-            element_matrix(G, el, n, dim, hp, g, ke)
+            element_matrix(G, el, n, dim, hp, g, t, ke)
 
 
 @njit(**JIT)
