@@ -89,7 +89,9 @@ def test_static_plate_is_the_librarys_load_history(tmp_path, capsys):
     """Follower pressure and a tip force in 3 steps: the CLI maps options to library calls."""
     import ancf_model as am
     table, picture = tmp_path / "t.csv", tmp_path / "s.png"
-    argv = PLATE + ["--pressure", "-300", "--tip-force", "0", "0", "-50", "--steps", "3",
+    # negative numbers in exponent form are values, not options (argparse < 3.13 took
+    # "-3e2" for an option)
+    argv = PLATE + ["--pressure", "-3e2", "--tip-force", "0", "0", "-5E1", "--steps", "3",
                     "--support", "left=clamped", "--support", "bottom=simply-supported",
                     "--output", str(table)]
     assert exit_code(argv + ["--plot", str(picture)]) == 0

@@ -24,6 +24,7 @@ error (a bad option or value, an unknown FMU variable, a missing file).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 
 from . import commands, static, sweep
@@ -44,6 +45,20 @@ class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
 _FORMATTER = _Formatter
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse that takes ``-2e3`` for a negative number, not an option.
+
+    Python < 3.13 recognises ``-2000`` and ``-2.5`` only, so ``--pressure -2e3``
+    was "expected one argument"; the subcommands are made of this class too.
+    """
+
+    _NEGATIVE = re.compile(r"^-(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?$")
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self._NEGATIVE  # argparse's own hook
+
+
 def parser() -> argparse.ArgumentParser:
     """The ``ancf`` argument parser with its subcommands.
 
@@ -54,7 +69,7 @@ def parser() -> argparse.ArgumentParser:
         subcommand's parser is ``args.command_parser`` after parsing (``build``
         hands its arguments to ``build_fmu.main``).
     """
-    top = argparse.ArgumentParser(
+    top = _Parser(
         prog="ancf", description="ANCF flexible beams and plates: build and simulate FMUs, "
         "solve static beam and plate cases, run the examples, run parameter sweeps on dask.",
         epilog="Exit codes: 0 success; 1 the FMU returned Discard, Error or Fatal, or a "
