@@ -11,17 +11,22 @@ writes ``DIR/cart_beam.json``: the cart position and tip position of each every 
     {"t": [...], "monolithic": {"cart_x": [...], "tip": [[x, y], ...]},
      "jacobi": {...}, "gauss_seidel": {...}, "iterative": {...}, "fmpy_ssp": {...}}
 
-    python examples/cosim_cart.py --output DIR [--stop-time 2.0] [--elements 8]
+and ``DIR/cart_beam.png`` (the cart position and the tip height against time, every run,
+and each run's tip offset from the monolithic model).
+
+    python examples/cosim_cart.py [--output DIR] [--stop-time 2.0] [--elements 8]
+
+``DIR`` defaults to ``dist/gallery`` of the repository, as for every gallery script.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from pathlib import Path
 
 import numpy as np
 
+from _gallery import parser, save_figure
 from fmu_src.cosim import engines, read_ssp, simulate, systems, write_ssp
 
 STEP = 1e-3        # communication step [s]
@@ -85,17 +90,44 @@ def run(output, n_elements: int = 8, stop_time: float = 2.0) -> dict:
               f"{np.hypot(*off):.2e} m, cart by "
               f"{abs(result[key]['cart_x'][-1] - result['monolithic']['cart_x'][-1]):.2e} m")
     (output / "cart_beam.json").write_text(json.dumps(result), encoding="utf-8")
+    figure(result, output, n_elements)
     return result
 
 
+def figure(result: dict, output, n_elements: int):
+    """``output/cart_beam.png``: cart position, tip height and tip offset of every run."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.array(result["t"])
+    mono = np.array(result["monolithic"]["tip"])
+    fig, axes = plt.subplots(1, 3, figsize=(12.0, 3.8), constrained_layout=True)
+    for i, key in enumerate(("monolithic", *MASTERS, "fmpy_ssp")):
+        tip, style = np.array(result[key]["tip"]), "-" if key == "monolithic" else "--"
+        look = dict(color=f"C{i}", label=key.replace("_", " "))  # one colour per run
+        axes[0].plot(t, result[key]["cart_x"], style, **look)
+        axes[1].plot(t, tip[:, 1], style, **look)
+        if key != "monolithic":
+            axes[2].semilogy(t[1:], np.hypot(*(tip - mono)[1:].T), **look)
+    for ax, title, ylabel in zip(axes, ("Cart position", "Tip height",
+                                        "Tip offset from the monolithic model"),
+                                 ("cart x [m]", "tip y [m]", "|tip - tip_mono| [m]")):
+        ax.set(xlabel="t [s]", ylabel=ylabel, title=title)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"Cart carrying a flexible pendulum ({n_elements} beam2d elements), "
+                 f"communication step {STEP * 1e3:g} ms")
+    save_figure(fig, output, "cart_beam.png", dpi=80)
+    plt.close(fig)
+
+
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--output", required=True, help="folder for the FMUs, "
-                        "CartBeam.ssp and cart_beam.json")
-    parser.add_argument("--stop-time", type=float, default=2.0, help="end [s] (a "
-                        "multiple of 10 ms)")
-    parser.add_argument("--elements", type=int, default=8, help="beam elements")
-    args = parser.parse_args(argv)
+    p = parser(__doc__)
+    p.add_argument("--stop-time", type=float, default=2.0, help="end [s] (a "
+                   "multiple of 10 ms)")
+    p.add_argument("--elements", type=int, default=8, help="beam elements")
+    args = p.parse_args(argv)
     run(args.output, args.elements, args.stop_time)
 
 

@@ -143,7 +143,8 @@ def test_cosim_cart_moves_the_cart_as_its_monolithic_run(tmp_path_factory):
     # ``ancf examples cosim_cart`` on the case of tests/test_cosim_ssp.py (0.1 s, 2
     # elements), so the session runs it once for both modules
     output, result, stdout, cwd = cosim_cart_run(tmp_path_factory, 0.1, 2)
-    assert written(output, "CartBeam.ssp", "cart_beam.json") and list(cwd.iterdir()) == []
+    assert written(output, "CartBeam.ssp", "cart_beam.json", "cart_beam.png")
+    assert list(cwd.iterdir()) == []
     assert "iterative" in stdout
     # the cart moves only by the beam's reaction, so its travel is the coupling's number:
     # 1.84e-3 m at 0.1 s in the monolithic library model (beam + point-mass root on a
