@@ -61,17 +61,48 @@ def test_full_roll_up_moment_in_one_increment(strain):
     assert np.hypot(*st.tip) < 1e-3 * LENGTH  # closes the circle (issue tolerance)
 
 
-@pytest.mark.parametrize("loads", [
-    {"forces": {-1: (0.0, -10.0)}},
-    {"gravity": (0.0, -9.81)},
-    {"distributed": (3.0, 0.0)},
+MASS = 7800.0 * SIDE**2 * LENGTH  # [kg] of beam()
+
+
+@pytest.mark.parametrize("loads, axis, net", [
+    ({"forces": {-1: (0.0, -10.0)}}, "y", -10.0),
+    ({"gravity": (0.0, -9.81)}, "y", -9.81 * MASS),
+    ({"distributed": (3.0, 0.0)}, "x", 3.0 * LENGTH),
 ])
-def test_free_beam_with_net_force_reports_failure(loads):
+def test_free_beam_with_net_force_reports_failure(loads, axis, net):
     st = am.solve_static(beam(root="free", n_elements=4), **loads)
     assert st.success is False
-    assert isinstance(st.message, str) and st.message.strip()
     assert_finite_result(st)
-    assert st.load_factor < 1.0  # the full load was never in equilibrium
+    assert st.load_factor == 0.0  # the full load was never in equilibrium
+    # found before any Newton iteration (it took 30 halvings of 30 iterations before),
+    # and the message names the free axis and the net force, printed to 6 digits
+    assert st.iterations == 0
+    assert f"translation along {axis}" in st.message
+    assert f"net force of {net:.6g} N along {axis}" in st.message
+
+
+def test_free_plate_under_its_weight_reports_the_weight_at_once():
+    plate = am.rectangular_plate("plate48", nx=2, ny=1, length=1.0, width=0.5,
+                                 thickness=0.01, youngs_modulus=7e10, poisson_ratio=0.3,
+                                 density=2700.0, supports={})
+    st = am.solve_static(plate, gravity=(0.0, 0.0, -9.81))
+    weight = -9.81 * 2700.0 * 1.0 * 0.5 * 0.01  # rho h A g [N]
+    assert st.success is False and st.iterations == 0
+    assert f"net force of {weight:.6g} N along z" in st.message
+
+
+def test_a_spring_to_ground_holds_the_free_beam():
+    # the same free beam, held only by a linear spring at its tip node: equilibrium
+    # exists (the spring carries the force, F = k d), so the check must not refuse it
+    k, force = 1000.0, -10.0  # [N/m], [N]
+    model = am.straight_beam("beam2d", length=LENGTH, n_elements=4, youngs_modulus=YOUNG,
+                             density=7800.0, area=SIDE**2, second_moment=SIDE**4 / 12.0,
+                             root="free", attachments=[am.Spring(-1, k)])
+    st = am.solve_static(model, forces={-1: (0.0, force)})
+    assert st.success, st.message
+    # the beam translates rigidly (nothing else loads it): the tip at (L, F/k) to
+    # the solver's tolerance (1e-10 of L, relative)
+    np.testing.assert_allclose(st.tip, (LENGTH, force / k), rtol=0.0, atol=1e-9)
 
 
 @pytest.mark.parametrize("bad", [np.inf, np.nan])

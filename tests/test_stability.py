@@ -95,7 +95,7 @@ def test_clamped_beam_without_load_is_stable_and_free_beam_neutral():
     st = am.solve_static(free, forces={-1: (1.0, 0.0)}, n_increments=1)
     # rigid-body modes are neutral, not unstable; but a free beam under a
     # net force has no equilibrium: the solve must fail as a status
-    assert not st.success and "load factor" in st.message
+    assert not st.success and "no static equilibrium" in st.message
     assert am.solve_static(free).stable
 
 

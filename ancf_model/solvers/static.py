@@ -28,6 +28,9 @@ pinned pendulum released horizontally hangs).  A model whose tangent is
 positive definite at the start (any clamped beam) takes exactly the plain
 Newton steps.  The test costs one banded Cholesky factorization per
 regularised iteration (see :mod:`ancf_model.solvers.stability`).
+A model free to translate rigidly, with nothing resisting the translation and a net
+dead load along it, has no equilibrium at all; that is reported before any
+iteration (:func:`_unheld_net_force`).
 Measured (2026-12-16): the very flexible pendulum hangs in 7 (elastic
 line) or 26 (Green) iterations for n = 2 ... 16; a steel bar (E = 207 GPa,
 L = 2 m, 0.1 m square) in 6 (elastic line) or about 40 (Green: more than
@@ -281,8 +284,9 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     mass = _Mass(m_csr, assembly.banded(model, system.mass_blocks(model)) if narrow else None,
                  m_csr.diagonal())
     lam, dlam, total, cuts, accepted = 0.0, 1.0 / n_increments, 0, 0, 0
-    message = "converged"
-    while lam < 1.0:
+    blocked = _unheld_net_force(model, loading, q, fscale)
+    message = blocked or "converged"
+    while lam < 1.0 and not blocked:
         trial = min(1.0, lam + dlam)
         ok, q_new, it, res, message = _newton(model, loading, q, trial, max_iter, tol, fscale,
                                               mass)
@@ -304,6 +308,42 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
                         model.tip_point(q), total, res, lam, accepted,
                         _stable(model, loading, q, lam, mass),
                         *_reactions(model, loading, q, lam))
+
+
+def _unheld_net_force(model, loading, q, fscale) -> str:
+    """Why no equilibrium can exist, when the supports leave a rigid translation free,
+    nothing resists it and the dead loads push along it ("" otherwise).
+
+    Along a free translation ``u`` (every node's position moved by the same unit
+    vector, the other nodal vectors unchanged, admissible for ``q = q_fixed + T z``)
+    the internal force does no work, ``u^T Q_int(q) = 0`` for every ``q``, when the
+    tangent annihilates ``u`` (no spring to ground); the residual's component along
+    ``u`` is then ``-lam u^T Q_ext``, which the dead loads (forces, gravity,
+    distributed and edge loads; torques and edge moments are couples) keep away from
+    zero.  Newton's method would spend ``max_cuts`` halvings to find that out (minutes
+    for a plate).  A follower pressure turns with the body, so it is not judged here.
+    """
+    nodal = np.zeros((model.n_nodes, model.element.vectors_per_node + 1, model.dim))
+    if loading.pressure or nodal.size != model.n_dof:
+        return ""
+    for axis in range(model.dim):
+        nodal[...] = 0.0
+        nodal[:, 0, axis] = 1.0
+        u = nodal.ravel()
+        z = model.project(u, fixed=False)
+        if not np.allclose(model.lift(z), u, rtol=0.0, atol=1e-12):
+            continue  # a support holds this translation
+        net = float(u @ _external(loading, q))
+        if abs(net) <= 1e-9 * fscale:
+            continue
+        k = _tangent(model, loading, q, 0.0)
+        if np.max(np.abs(k @ z)) > 1e-9 * abs(k).max() * np.max(np.abs(z)):
+            continue  # something resists it (a spring to ground)
+        name = "xyz"[axis]
+        return (f"no static equilibrium: no support holds the model against translation "
+                f"along {name}, and the loads have a net force of {net:.6g} N along {name} "
+                f"(add a support, or balance the loads)")
+    return ""
 
 
 def _stable(model, loading, q, lam, mass) -> bool:
