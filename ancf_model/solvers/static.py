@@ -284,7 +284,7 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
     mass = _Mass(m_csr, assembly.banded(model, system.mass_blocks(model)) if narrow else None,
                  m_csr.diagonal())
     lam, dlam, total, cuts, accepted = 0.0, 1.0 / n_increments, 0, 0, 0
-    blocked = _unheld_net_force(model, loading, q, fscale)
+    blocked = _unheld_net_force(model, loading, q, ext, fscale)
     message = blocked or "converged"
     while lam < 1.0 and not blocked:
         trial = min(1.0, lam + dlam)
@@ -310,7 +310,7 @@ def solve_static(model, forces=None, torques=None, gravity=None, distributed=Non
                         *_reactions(model, loading, q, lam))
 
 
-def _unheld_net_force(model, loading, q, fscale) -> str:
+def _unheld_net_force(model, loading, q, ext, fscale) -> str:
     """Why no equilibrium can exist, when the supports leave a rigid translation free,
     nothing resists it and the dead loads push along it ("" otherwise).
 
@@ -322,10 +322,13 @@ def _unheld_net_force(model, loading, q, fscale) -> str:
     distributed and edge loads; torques and edge moments are couples) keep away from
     zero.  Newton's method would spend ``max_cuts`` halvings to find that out (minutes
     for a plate).  A follower pressure turns with the body, so it is not judged here.
+    ``ext`` is ``T^T Q_ext(q)`` [N], the reduced external force :func:`solve_static`
+    has made.
     """
     nodal = np.zeros((model.n_nodes, model.element.vectors_per_node + 1, model.dim))
     if loading.pressure or nodal.size != model.n_dof:
         return ""
+    k = None
     for axis in range(model.dim):
         nodal[...] = 0.0
         nodal[:, 0, axis] = 1.0
@@ -333,10 +336,10 @@ def _unheld_net_force(model, loading, q, fscale) -> str:
         z = model.project(u, fixed=False)
         if not np.allclose(model.lift(z), u, rtol=0.0, atol=1e-12):
             continue  # a support holds this translation
-        net = float(u @ _external(loading, q))
+        net = float(z @ ext)  # u^T Q_ext = z^T T^T Q_ext, as u = T z
         if abs(net) <= 1e-9 * fscale:
             continue
-        k = _tangent(model, loading, q, 0.0)
+        k = _tangent(model, loading, q, 0.0) if k is None else k  # assembled once
         if np.max(np.abs(k @ z)) > 1e-9 * abs(k).max() * np.max(np.abs(z)):
             continue  # something resists it (a spring to ground)
         name = "xyz"[axis]
