@@ -161,6 +161,6 @@ def test_step_loads_are_the_exact_average_and_cached_while_the_values_stay():
 
 
 def test_no_solver_names_a_kind_of_configuration_dependent_load():
-    for module in (solvers.dynamics, solvers.static, solvers.eigen, solvers.readout,
-                   solvers.checkpoint):
+    for module in (solvers.dynamics, solvers.alpha_step, solvers.static, solvers.eigen,
+                   solvers.readout, solvers.checkpoint):
         assert "torque_" not in inspect.getsource(module), module.__name__
