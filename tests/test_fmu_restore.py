@@ -4,9 +4,10 @@ restored without solving initial accelerations.
 The state of an instance is one ``states.FmuState``; its snapshot holds the applied
 forces once (in the integrator state, as ``GeneralizedAlpha.get_state`` writes them).
 Restoring reuses the instance's runtime when its parameters are the state's
-(``GeneralizedAlpha.set_state``); otherwise it builds only the model and keeps the checked
-integrator state: no ``GeneralizedAlpha`` is made until a step or an output needs the
-integrator, and then ``GeneralizedAlpha.from_state`` solves no initial accelerations.
+(``GeneralizedAlpha.import_state`` of the state parsed once); otherwise it builds only the
+model and keeps the checked integrator state: no ``GeneralizedAlpha`` is made until a step
+or an output needs the integrator, and then ``GeneralizedAlpha.from_parsed`` solves no
+initial accelerations.
 """
 import json
 
@@ -129,4 +130,16 @@ def test_a_refused_state_leaves_the_reused_runtime_as_it_was():
     snapshot.integrator["torques"] = np.ones(3)
     with pytest.raises(ValueError, match="integrator field torques must be 0"):
         _restore(snapshot, current)
+    assert _same(current.runtime.get_state(), before)
+
+
+def test_inputs_beyond_the_float_range_are_refused_before_the_runtime_changes():
+    current = _source()
+    doc = json.loads(current.snapshot(IDENTITY).to_bytes())
+    doc["slave"]["inputs"][0] = 10**400  # JSON allows the integer; no float holds it
+    bad = codec.decode(json.dumps(doc).encode())
+    assert current.runtime.advance(0.011, LOAD)[0]  # the runtime moves on from the state
+    before = current.runtime.get_state()
+    with pytest.raises(ValueError, match="inputs must be numbers within the float range"):
+        _restore(bad, current)
     assert _same(current.runtime.get_state(), before)

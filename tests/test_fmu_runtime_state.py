@@ -155,12 +155,13 @@ def _integrator(stepped, **changes):
     ("t", -1.0, r"integrator field t = -1.0 s must be >= the state's start time 0.0 s"),
     ("unknown", 1, r"unknown fields \['unknown'\]"),
 ])
+@pytest.mark.parametrize("method", ["set_state", "check_state"])
 def test_runtime_refuses_states_that_do_not_fit_and_changes_nothing(stepped, field, value,
-                                                                    reason):
+                                                                    reason, method):
     rt, _ = stepped
     before = rt.get_state()
     with pytest.raises(ValueError, match=reason):
-        rt.set_state(_integrator(stepped, **{field: value}), 0.0)
+        getattr(rt, method)(_integrator(stepped, **{field: value}), 0.0)
     after = rt.get_state()
     assert all(np.array_equal(after[k], before[k]) for k in before)
 
@@ -170,6 +171,50 @@ def test_a_fitting_state_is_restored(stepped):
     twin = _runtime()
     twin.set_state(integrator, 0.0)
     assert twin.output(0) == rt.output(0) and twin.time == rt.time
+
+
+def test_a_restored_runtime_continues_as_the_original_bit_for_bit(stepped):
+    """Into a runtime with an integrator (the state imported once parsed) and into one
+    without (the parsed values kept until a step needs the integrator)."""
+    rt, integrator = stepped
+    inputs = [0.0] * (N_INPUTS - 1) + [-0.5]
+    rt.check_state(integrator, 0.0)  # a check changes nothing: rt goes on as it would
+    into_integrator = _runtime()
+    into_integrator.set_state(integrator, 0.0)
+    pending = beam.BeamRuntime(am, model_config(ELEMENT, N_ELEMENTS), rt.parameters,
+                               start_time=0.0, state=integrator)
+    assert all(np.array_equal(v, integrator[k]) for k, v in pending.get_state().items())
+    for runtime in (rt, into_integrator, pending):
+        assert runtime.advance(0.015, inputs)[0]
+    reference = rt.get_state()  # the original, continued: the same steps must follow
+    for runtime in (into_integrator, pending):
+        assert all(np.array_equal(v, reference[k]) for k, v in runtime.get_state().items())
+
+
+def _carried():
+    """A carried 2D runtime with a clamped root after one step, its state and hold."""
+    config = model_config(ELEMENT, N_ELEMENTS, "prescribed")
+    specs = [v.to_json() for v in parameters(config)]
+    n_inputs = layout.input_size(2, N_ELEMENTS + 1, True)
+    rt = beam.BeamRuntime(am, config, dict(_defaults(specs), support=2), [0.0] * n_inputs)
+    assert rt.advance(1e-3, [0.0] * n_inputs)[0]
+    return rt, rt.get_state(), rt.hold_state()
+
+
+def test_check_state_checks_the_root_hold_and_leaves_it_as_it_was():
+    rt, state, hold = _carried()
+    moved = list(hold)
+    moved[1] += 0.25  # root x [m]: a valid hold, other than the runtime's
+    not_unit = list(hold)
+    not_unit[5:7] = [2.0, 0.0]  # t0, x (2), v (2), then the direction (2): not a unit
+    rt.check_state(state, 0.0, moved)
+    assert rt.hold_state() == hold
+    for method in (rt.check_state, rt.set_state):  # refused alike, nothing changed
+        with pytest.raises(ValueError, match="the direction must be a unit vector"):
+            method(state, 0.0, not_unit)
+        assert rt.hold_state() == hold
+    rt.set_state(state, 0.0, moved)  # what the check accepted, set_state sets
+    assert rt.hold_state() == moved
 
 
 # -------------------------------------------------------------------------- parameters

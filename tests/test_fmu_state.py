@@ -286,7 +286,7 @@ def test_refusals_do_not_corrupt_the_process(bad_parameters):
 
 
 BAD_STATES = """
-import os
+import os, re
 f = H.Fmu(ARGS["fmu"], "source"); f.initialize(); f.run(0.0, 1e-3, 3)
 good = bytes(f.slave.serializeFMUstate(f.slave.getFMUstate()))
 states = {"garbage": b"\\x00\\x01garbage\\xff",
@@ -294,7 +294,9 @@ states = {"garbage": b"\\x00\\x01garbage\\xff",
           "truncated": good[: len(good) // 2],
           "bad_parameter": good.replace(b'"youngs_modulus":700000.0',
                                         b'"youngs_modulus":-1.0'),
-          "other_version": good.replace(b'"version":4', b'"version":7')}
+          "other_version": good.replace(b'"version":4', b'"version":7'),
+          "bad_step_size": good.replace(b'"h_max":0.0001', b'"h_max":0.001'),
+          "bad_counter": re.sub(rb'"n_steps":[0-9]+', b'"n_steps":-1', good)}
 for key in ("fmu3d", "fmu16"):
     g = H.Fmu(ARGS[key], key); g.initialize(); g.run(0.0, 1e-3, 2)
     states[key] = bytes(g.slave.serializeFMUstate(g.slave.getFMUstate()))
@@ -303,16 +305,20 @@ for name, data in states.items():
     h = H.Fmu(ARGS["fmu"], name, unzipdir=f.unzipdir)
     h.initialize()
     status_deserialize = h.call("deSerializeFMUstate", data)
-    status_set = None
+    status_set, unchanged = None, None
     if status_deserialize == 0:  # only wrapped: checked when applied
         status_set = h.call("setFMUstate", h.slave.deSerializeFMUstate(data))
     after = H.Fmu(ARGS["fmu"], name + "-after", unzipdir=f.unzipdir)  # still works
     after.initialize(); after.run(0.0, 1e-3, 2)
+    if status_deserialize != 0:  # refused at once: h goes on as if never asked
+        h.run(0.0, 1e-3, 2); unchanged = h.outputs() == after.outputs()
     results[name] = [status_deserialize, status_set,
-                     [m[2] for m in h.messages if m[0] == 3], after.get(["tip.x"])]
+                     [m[2] for m in h.messages if m[0] == 3], after.get(["tip.x"]),
+                     unchanged]
     h.free(remove=False); after.free(remove=False)
 results["marker_exists"] = os.path.exists(ARGS["marker"])
-results["bad_parameter_changed"] = states["bad_parameter"] != good
+results["changed"] = [states[k] != good for k in ("bad_parameter", "bad_step_size",
+                                                    "bad_counter")]
 H.emit(results)
 """
 
@@ -332,14 +338,18 @@ def bad_states(request, fmu3d, fmu2d_16, tmp_path_factory):
     ("truncated", "not an ancf-fmu state"),
     ("bad_parameter", "youngs_modulus = -1.0 Pa is invalid"),
     ("other_version", "version 7 is not supported"),
+    ("bad_step_size", "integrator field h_max = 0.001 must equal the state's parameter "
+                      "max_internal_step = 0.0001"),
+    ("bad_counter", "state field 'n_steps' must be an integer in [0, 2**63 - 1], got -1"),
     ("fmu3d", "made by another FMU"),
     ("fmu16", "made by another FMU"),
 ])
 def test_foreign_states_are_refused(bad_states, name, text):
     binary, results = bad_states
-    deserialize, restore, errors, after = results[name]
+    deserialize, restore, errors, after, unchanged = results[name]
     if binary == "native":  # checked at once, where the FMU can say why
         assert deserialize == 3 and restore is None
+        assert unchanged  # outputs after 2 steps bit-identical to a fresh instance's
         where = "fmi2DeSerializeFMUstate refused:"
     else:  # PythonFMU's hook has no instance to log through: checked when applied
         assert deserialize == 0 and restore == 4
@@ -349,7 +359,7 @@ def test_foreign_states_are_refused(bad_states, name, text):
 
 
 def test_nothing_in_state_bytes_is_executed(bad_states):
-    assert bad_states[1]["bad_parameter_changed"]
+    assert all(bad_states[1]["changed"])  # the edited blobs differ from the good one
     assert not bad_states[1]["marker_exists"]
 
 

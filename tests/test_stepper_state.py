@@ -74,10 +74,14 @@ def test_from_state_equals_construction_then_set_state():
     via_set = stepper()
     via_set.set_state(saved)
     direct = am.GeneralizedAlpha.from_state(pendulum(), saved, gravity=(0.0, -9.81))
-    for integ in (via_set, direct):
+    model = pendulum()  # from data checked once (what from_state does in one call)
+    parsed = am.GeneralizedAlpha.from_parsed(model, checkpoint.parse_state(model, saved),
+                                             gravity=(0.0, -9.81))
+    for integ in (via_set, direct, parsed):
         assert integ.step_to(0.04), integ.message
-    assert same_state(via_set, direct)
-    assert via_set.get_state()["n_newton"] == direct.get_state()["n_newton"]
+    for integ in (direct, parsed):
+        assert same_state(via_set, integ)
+        assert via_set.get_state()["n_newton"] == integ.get_state()["n_newton"]
 
 
 def test_from_state_keeps_time_functions_of_the_loads():

@@ -125,21 +125,30 @@ class StateAccess:
         self.status, self.message = "running", None
 
     @classmethod
-    def from_state(cls, model, data: dict, *, gravity=None, forces=None, torques=None,
-                   distributed=None, newton_tol=1e-10, max_iter=20, max_halvings=10,
-                   pressure=None, edge_loads=None, edge_moments=None, jit=None):
+    def from_state(cls, model, data: dict, **options):
         """A stepper of ``model`` continuing from :meth:`get_state` data.
 
         Unlike the constructor followed by :meth:`set_state` it solves no initial
         accelerations: ``t, q, v, a``, ``h_max``, ``rho_inf``, the held loads and the
-        counters are the state's.  The keyword arguments are the constructor's; time
-        functions ``forces(t)``, ``torques(t)`` define the loads after the state's time
-        (as with :meth:`set_state`).  ValueError if the data are malformed.
+        counters are the state's.  The keyword arguments are the constructor's
+        (``gravity``, ``forces``, ``torques``, ``distributed``, ``newton_tol``,
+        ``max_iter``, ``max_halvings``, ``pressure``, ``edge_loads``, ``edge_moments``,
+        ``jit``); time functions ``forces(t)``, ``torques(t)`` define the loads after the
+        state's time (as with :meth:`set_state`).  ValueError if the data are malformed.
         """
-        d = checkpoint.parse_state(model, data)
+        return cls.from_parsed(model, checkpoint.parse_state(model, data), **options)
+
+    @classmethod
+    def from_parsed(cls, model, parsed: dict, *, gravity=None, forces=None, torques=None,
+                    distributed=None, newton_tol=1e-10, max_iter=20, max_halvings=10,
+                    pressure=None, edge_loads=None, edge_moments=None, jit=None):
+        """:meth:`from_state` of data :func:`.checkpoint.parse_state` already checked
+        for ``model`` (its result, not checked again: a caller that checked the data
+        once need not pay for a second check)."""
         self = cls.__new__(cls)
-        self._configure(model, (d["h_max"], d["rho_inf"], newton_tol, max_iter, max_halvings),
-                        d["t"], (gravity, forces, torques, distributed, pressure,
-                                 edge_loads, edge_moments), jit)
-        self.import_state(d)
+        self._configure(model, (parsed["h_max"], parsed["rho_inf"], newton_tol, max_iter,
+                                max_halvings), parsed["t"],
+                        (gravity, forces, torques, distributed, pressure, edge_loads,
+                         edge_moments), jit)
+        self.import_state(parsed)
         return self

@@ -9,6 +9,7 @@ and tests the repository's.
 """
 from __future__ import annotations
 
+import copy
 import math
 from types import ModuleType
 from typing import Optional
@@ -63,8 +64,9 @@ class BeamRuntime:
     """One model and its time stepper, driven through flat input/output vectors.
 
     The integrator state lives in one place: the integrator, or - after a restore into
-    a runtime that had none - the checked state data, from which the integrator is made
-    when a step or an output first needs it (:attr:`integrator`).
+    a runtime that had none - the state data and their checked (parsed) values, from
+    which the integrator is made when a step or an output first needs it
+    (:attr:`integrator`).
 
     Parameters
     ----------
@@ -98,7 +100,8 @@ class BeamRuntime:
         self.parameters = dict(parameters)
         self._am = am
         self.max_steps = int(self.parameters["max_internal_steps"])
-        self._integrator, self._pending = None, None
+        self._integrator = None
+        self._pending = None  # (state data, parse_state of them) while no integrator
         self._held = None  # (integrator, input bytes) whose loads it holds: see advance
         self.hold = self._computed(models.hold, am, config, self.parameters)
         self.model = self._computed(models.build, am, config, self.parameters, self.hold)
@@ -170,12 +173,14 @@ class BeamRuntime:
     @property
     def integrator(self):
         """The ``GeneralizedAlpha`` stepper, made from a restored state on first use
-        (``GeneralizedAlpha.from_state``: no initial accelerations are solved)."""
+        (``GeneralizedAlpha.from_parsed`` of the values :meth:`set_state` checked: no
+        initial accelerations are solved, the state is not parsed again)."""
         if self._integrator is None:
             gravity = models.vector(self.parameters, "gravity", self.dim)
+            parsed = self._pending[1]
             self._integrator = self._computed(
-                lambda: self._am.GeneralizedAlpha.from_state(self.model, self._pending,
-                                                             gravity=gravity))
+                lambda: self._am.GeneralizedAlpha.from_parsed(self.model, parsed,
+                                                              gravity=gravity))
             self._pending = None
         return self._integrator
 
@@ -191,7 +196,7 @@ class BeamRuntime:
     def time(self) -> float:
         """Current time [s]."""
         if self._integrator is None:
-            return float(self._pending["t"])
+            return float(self._pending[1]["t"])
         return float(self._integrator.t)
 
     def advance(self, t_end: float, inputs) -> tuple:
@@ -279,10 +284,11 @@ class BeamRuntime:
         self._y[start:start + len(values)] = [float(v) for v in values]
 
     def get_state(self) -> dict:
-        """The integrator state (``GeneralizedAlpha.get_state``) as a private copy."""
-        state = self._pending if self._integrator is None \
-            else self._integrator.get_state()
-        return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
+        """The integrator state (``GeneralizedAlpha.get_state``) as a private copy (the
+        library's is one already: its arrays are copies, ``export_state``)."""
+        if self._integrator is not None:
+            return self._integrator.get_state()
+        return _copied(self._pending[0])
 
     def check_step(self, t_end: float, step_size: float) -> Optional[str]:
         """Why a communication step to ``t_end`` is refused before integrating, or None.
@@ -311,6 +317,17 @@ class BeamRuntime:
                     f"({timegrid.MIN_STEP_RATIO:g} of max(max_internal_step, |t|))")
         return None
 
+    def check_state(self, state: dict, start_time: Optional[float] = None,
+                    hold=None) -> None:
+        """The checks of :meth:`set_state` without setting anything (``ValueError``).
+
+        As many as a new runtime holding the state makes: the iteration matrix of the
+        state is not factored (the integrator is made later).
+        """
+        self._parsed(state, start_time, hold)
+        if hold is not None:  # its checks on a copy: set_state replaces, never mutates,
+            copy.copy(self.hold).set_state(hold)  # the arrays, so this hold is untouched
+
     def set_state(self, state: dict, start_time: Optional[float] = None,
                   hold=None) -> None:
         """Restore what :meth:`get_state` (and :meth:`hold_state`) returned.
@@ -318,30 +335,36 @@ class BeamRuntime:
         Beyond the library's checks the state must fit this runtime: ``h_max`` and
         ``rho_inf`` equal to the parameters ``max_internal_step`` and ``rho_inf``, no
         torques, ``t >= start_time``, a ``hold`` exactly for a carried build.  Nothing
-        changes when the state is refused (``ValueError``).  A runtime with an
-        integrator sets it (``GeneralizedAlpha.set_state``); one without keeps the
-        checked data for :attr:`integrator`.
+        changes when the state is refused (``ValueError``).  The state is parsed and
+        checked once (``checkpoint.parse_state``); a runtime with an integrator imports
+        the parsed values (``GeneralizedAlpha.import_state``, what its ``set_state``
+        does after the same parse), one without keeps them for :attr:`integrator`.
         """
+        parsed = self._parsed(state, start_time, hold)
+        held, self._held = self.hold_state(), None  # the state's loads replace the held
+        if hold is not None:
+            self.hold.set_state(hold)  # checked first, all or nothing
+        try:
+            if self._integrator is None:
+                self._pending = (_copied(state), parsed)
+            else:
+                self._integrator.import_state(parsed)
+        except ValueError:
+            if held is not None:
+                self.hold.set_state(held)
+            raise
+        self._y = self._empty()
+
+    def _parsed(self, state, start_time, hold) -> dict:
+        """``checkpoint.parse_state`` of ``state`` after and before the checks of its fit
+        to this runtime (ValueError); the root hold's own values are not checked."""
         self._check_settings(state)
         parsed = self._am.solvers.checkpoint.parse_state(self.model, state)
         self._check_fits(parsed, start_time)
         if (hold is None) != (self.hold is None):
             raise ValueError("the state's root hold does not fit this FMU (a hold exactly "
                              "for a carried build)")
-        copy = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
-        held, self._held = self.hold_state(), None  # the state's loads replace the held
-        if hold is not None:
-            self.hold.set_state(hold)  # checked first, all or nothing
-        try:
-            if self._integrator is None:
-                self._pending = copy
-            else:
-                self._integrator.set_state(copy)
-        except ValueError:
-            if held is not None:
-                self.hold.set_state(held)
-            raise
-        self._y = self._empty()
+        return parsed
 
     def _check_settings(self, state) -> None:
         """The integrator settings must be the parameters (checked first: they bound the
@@ -362,6 +385,11 @@ class BeamRuntime:
         if start_time is not None and not d["t"] >= start_time:
             raise ValueError(f"integrator field t = {d['t']!r} s must be >= the state's "
                              f"start time {start_time!r} s")
+
+
+def _copied(state: dict) -> dict:
+    """``state`` with its arrays copied."""
+    return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()}
 
 
 #: the class the slave instantiates (every runtime module names one)

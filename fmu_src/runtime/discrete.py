@@ -129,9 +129,9 @@ class DiscreteRuntime:
         """``{"format", "t", "x", "v", "a"}`` (plain floats)."""
         return {"format": FORMAT, "t": self._t, "x": self._x, "v": self._v, "a": self._a}
 
-    def set_state(self, state: dict, start_time: Optional[float] = None,
-                  hold=None) -> None:
-        """Restore :meth:`get_state` (ValueError naming the field; nothing changed)."""
+    def check_state(self, state: dict, start_time: Optional[float] = None,
+                    hold=None) -> None:
+        """The checks of :meth:`set_state` without setting anything (``ValueError``)."""
         if hold is not None:
             raise ValueError("the state has a root hold; this FMU has none")
         if not isinstance(state, dict) or set(state) != {"format", *_FIELDS} \
@@ -145,6 +145,11 @@ class DiscreteRuntime:
         if start_time is not None and not state["t"] >= start_time:
             raise ValueError(f"integrator field t = {state['t']!r} s must be >= the state's "
                              f"start time {start_time!r} s")
+
+    def set_state(self, state: dict, start_time: Optional[float] = None,
+                  hold=None) -> None:
+        """Restore :meth:`get_state` (ValueError naming the field; nothing changed)."""
+        self.check_state(state, start_time, hold)
         self._t, self._x, self._v, self._a = state["t"], state["x"], state["v"], state["a"]
 
 

@@ -6,11 +6,14 @@ integrator holds the integrator state (including the applied forces).
 :meth:`FmuState.snapshot` copies it into a ``codec.Snapshot`` (serialized once, as
 JSON); :func:`checked` validates a snapshot completely and returns the new
 :class:`FmuState`, so a refused state leaves the FMU as it was and an accepted one is
-applied by one assignment.  Restoring reuses the runtime when its parameters are the
-state's (``GeneralizedAlpha.set_state``); otherwise the new runtime builds the model
-and keeps the checked integrator state, with no integrator made until a step or an
-output needs one (``GeneralizedAlpha.from_state``: no initial accelerations are solved,
-then or now).
+applied by one assignment.  The integrator state is parsed and checked once per
+restore (``BeamRuntime.set_state``).  Restoring reuses the runtime when its parameters
+are the state's (``GeneralizedAlpha.import_state`` of the parsed values); otherwise the
+new runtime builds the model and keeps the parsed integrator state, with no integrator
+made until a step or an output needs one (``GeneralizedAlpha.from_parsed``: no initial
+accelerations are solved, then or now).  :func:`decoded` checks a deserialized state
+against the runtime the slave holds when its parameters are the state's (the model is
+not built again for a check).
 """
 from __future__ import annotations
 
@@ -167,6 +170,7 @@ def checked(snapshot, current: FmuState, *, identity: dict, specs: list,
     """
     params = _check_slave(snapshot, identity, specs, len(current.inputs))
     values, runtime = snapshot.slave, None
+    inputs, start_time = _floats(values)  # before the runtime can change
     if snapshot.integrator is not None:
         runtime = current.runtime
         if runtime is None or runtime.parameters != params:
@@ -176,8 +180,17 @@ def checked(snapshot, current: FmuState, *, identity: dict, specs: list,
             runtime.set_state(snapshot.integrator, values["start_time"], values["hold"])
     mode = "initialized" if values["initialized"] else \
         "initialization" if current.mode == "initialization" else "instantiated"
-    return FmuState(params, [float(x) for x in values["inputs"]],
-                    float(values["start_time"]), mode, runtime)
+    return FmuState(params, inputs, start_time, mode, runtime)
+
+
+def _floats(values: dict) -> tuple:
+    """The inputs and the start time of a snapshot's slave part as floats (ValueError
+    for an integer beyond the float range)."""
+    try:
+        return [float(x) for x in values["inputs"]], float(values["start_time"])
+    except OverflowError:
+        raise ValueError("the state's inputs must be numbers within the float range "
+                         "(|x| < 1.8e308)") from None
 
 
 def _checked_for(slave, snapshot, current):
@@ -188,15 +201,28 @@ def _checked_for(slave, snapshot, current):
 def decoded(slave, size: int, read):
     """The snapshot in ``size`` bytes that ``read()`` returns, after every check.
 
-    The size is checked before the bytes are read; the state is checked against a
-    scratch state (a runtime without integrator if initialized), so the slave is
-    untouched.
+    The size is checked before the bytes are read; the state is checked as
+    fmi2SetFMUstate would apply it, nothing changed: against the runtime the slave
+    holds (initialized, or its outputs before) when its parameters are the state's (its
+    model is the state's then: ``check_state``), else against a scratch state (a new
+    runtime of the state's parameters, without integrator).
     """
     limit = slave.state_limit()
     codec.check_size(size, limit)
     snapshot = codec.decode(read(), limit)
-    scratch = FmuState(slave._state.parameters, slave._state.inputs)
-    _checked_for(slave, snapshot, scratch)
+    current = slave._state
+    params = _check_slave(snapshot, slave._identity(), slave._param_specs,
+                          len(current.inputs))
+    values = snapshot.slave
+    _floats(values)  # as checked() makes them
+    if snapshot.integrator is not None:
+        runtime = next((r for r in (current.runtime, slave._preview)
+                        if r is not None and r.parameters == params), None)
+        if runtime is None:
+            slave._new_runtime(params, values["start_time"], state=snapshot.integrator,
+                               hold=values["hold"])
+        else:
+            runtime.check_state(snapshot.integrator, values["start_time"], values["hold"])
     return snapshot
 
 
