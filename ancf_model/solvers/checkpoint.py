@@ -63,7 +63,7 @@ def _array(d, key, size):
         x = np.array(d[key], dtype=float)
     except (TypeError, ValueError, OverflowError):
         raise ValueError(f"state field {key!r} must be a numeric array") from None
-    if x.shape != (size,) or not np.all(np.isfinite(x)):
+    if x.shape != (size,) or not np.isfinite(x).all():  # the method: no wrapper
         raise ValueError(f"state field {key!r} must be {size} finite numbers, got shape {x.shape}")
     return x
 

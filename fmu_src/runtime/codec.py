@@ -48,6 +48,11 @@ _ARRAY_KEYS = {"__ndarray__", "shape", "data"}
 _TOP_KEYS = {"format", "version", "model", "slave", "integrator"}
 _SLAVE_KEYS = {"initialized", "parameters", "inputs", "start_time", "hold"}
 _MODEL_KEYS = {"model_identifier", "element", "n_elements"}
+#: the types of the JSON scalars, which :func:`_decode` returns as they are
+_SCALARS = frozenset((type(None), bool, int, float, str))
+#: the scalar types an array's data may hold, per dtype
+_ARRAY_SCALARS = {np.bool_: frozenset((bool,)), np.int64: frozenset((int,)),
+                  np.float64: frozenset((int, float))}
 
 
 class StateError(ValueError):
@@ -128,8 +133,7 @@ def _decode_array(doc: dict, where: str) -> np.ndarray:
     if (not isinstance(shape, list) or not all(type(n) is int and n >= 0 for n in shape)
             or not isinstance(data, list) or math.prod(shape) != len(data)):
         raise StateError(f"{where}: array shape {shape!r} does not match its data")
-    scalar = (bool,) if dtype is np.bool_ else (int,) if dtype is np.int64 else (int, float)
-    if not all(type(x) in scalar for x in data):
+    if not set(map(type, data)) <= _ARRAY_SCALARS[dtype]:
         raise StateError(f"{where}: array data must be {doc['__ndarray__']} numbers")
     try:
         return np.array(data, dtype=dtype).reshape(shape)
@@ -145,14 +149,24 @@ def _decode(value: Any, where: str, depth: int = 0) -> Any:
     if value is None or type(value) in (bool, int, float, str):
         return value
     if isinstance(value, list):
+        if _scalars(value, depth):  # the common case, at once (no name per entry)
+            return list(value)
         return [_decode(v, f"{where}[{i}]", depth + 1) for i, v in enumerate(value)]
     if isinstance(value, dict):
         if "__ndarray__" in value:
             if set(value) != _ARRAY_KEYS:
                 raise StateError(f"{where}: malformed array record")
             return _decode_array(value, where)
+        if _scalars(value.values(), depth):
+            return dict(value)
         return {k: _decode(v, f"{where}.{k}", depth + 1) for k, v in value.items()}
     raise StateError(f"{where}: unexpected value of type {type(value).__name__}")
+
+
+def _scalars(values, depth: int) -> bool:
+    """Whether :func:`_decode` at ``depth + 1`` returns each of ``values`` as it is
+    (JSON scalars, not nested too deeply)."""
+    return depth < _MAX_DEPTH and set(map(type, values)) <= _SCALARS
 
 
 def _check_slave(slave: Any) -> dict:
