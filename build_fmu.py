@@ -127,7 +127,7 @@ def _stage(stage: Path, spec: dict, binary: str) -> dict:
     _copy_package(LIBRARY, project / package / "ancf_model", package)
     kernels = []
     if spec["runtime"] == "beam":  # the compiled loop's kernels and numba's cache
-        kernels.append(compiled.ship(project, package)[0])
+        kernels.append(compiled.ship(project, package, spec["element"])[0])
     (project / CONFIG_NAME).write_text(json.dumps(config, indent=1), encoding="utf-8")
     shutil.copyfile(REQUIREMENTS, project / "requirements.txt")
     licenses = provenance.licenses(HERE, native=binary == "native")

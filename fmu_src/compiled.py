@@ -31,9 +31,16 @@ from pathlib import Path
 WARM = r"""
 import importlib, json, sys
 am = importlib.import_module(sys.argv[1] + ".ancf_model")
-model = am.straight_beam("beam2d", length=1.0, n_elements=2, youngs_modulus=1e6,
-                         density=1e3, area=1e-3, second_moment=1e-8)
-res = am.simulate(model, 2e-4, 1e-4, gravity=(0.0, -9.81))
+if sys.argv[2] in am.plates.ELEMENTS:  # one compiled loop serves every plate element
+    model = am.rectangular_plate(sys.argv[2], length=1.0, width=1.0, thickness=0.01, nx=1,
+                                 ny=1, youngs_modulus=1e9, poisson_ratio=0.3, density=1e3,
+                                 supports={"left": "clamped"})
+    gravity = (0.0, 0.0, -9.81)
+else:
+    model = am.straight_beam("beam2d", length=1.0, n_elements=2, youngs_modulus=1e6,
+                             density=1e3, area=1e-3, second_moment=1e-8)
+    gravity = (0.0, -9.81)
+res = am.simulate(model, 2e-4, 1e-4, gravity=gravity)
 cache = am.jit.kernel_package().cache.directory() if res.stats["path"] == "numba" else None
 print(json.dumps([res.stats["path"], res.stats["jit_reason"], str(cache)]))
 """
@@ -50,10 +57,12 @@ def kernel_package(kernels: Path) -> str:
     return "_ancf_jit_" + sha.hexdigest()[:12]
 
 
-def ship(project: Path, package: str) -> tuple:
+def ship(project: Path, package: str, element: str = "beam2d") -> tuple:
     """Move the bundled kernels to their top-level package, warm them, ship the cache.
 
-    ``project`` is the staged folder holding the package ``package``.  Returns
+    ``project`` is the staged folder holding the package ``package``; the warm-up runs
+    a small model of ``element`` (the beams' loop, or the plates' for a plate element;
+    the cache files of the other, if the build user's cache holds them, ship too).  Returns
     ``(folder, path, reason, n_files)``: the kernel package's folder (a project file for
     pythonfmu), the path the warm-up ran (``"numba"`` or ``"numpy"``), why not the
     compiled one, and how many cache files were shipped.
@@ -64,7 +73,7 @@ def ship(project: Path, package: str) -> tuple:
     shutil.move(str(bundled), str(folder))
     (project / package / MARKER).write_text(name + "\n", encoding="utf-8")
     env = {**os.environ, "PYTHONPATH": str(project), "PYTHONDONTWRITEBYTECODE": "1"}
-    out = subprocess.run([sys.executable, "-c", WARM, package], env=env, cwd=project,
+    out = subprocess.run([sys.executable, "-c", WARM, package, element], env=env, cwd=project,
                          capture_output=True, text=True, check=True)
     path, reason, directory = json.loads(out.stdout.strip().splitlines()[-1])
     files = []

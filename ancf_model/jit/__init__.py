@@ -127,23 +127,29 @@ class CompileFailed(Exception):
     """The compiled loop could not be built (raised once per process at most)."""
 
 
-def call(function, args):
-    """``function(*args)``; on the first call in a process, compile it explicitly first.
+class Uncovered(CompileFailed):
+    """The loads set on a running stepper are not covered by the compiled loop (a plate's
+    follower pressure or edge moments): the stepper runs the numpy path from now on,
+    ``jit_reason`` says why."""
+
+
+def call(function, args, key=""):
+    """``function(*args)``; on the first call in a process with ``key`` (the kind of
+    model: its arguments' types), compile it for these arguments explicitly first.
 
     Raises :class:`CompileFailed` (and records why, so that every later stepper runs
     the numpy path) when the compilation or the cache load fails.
     """
-    if function in _ready:
+    if (function, key) in _ready:
         return function(*args)
-    if not function.signatures:  # (costly: numba types every signature it holds)
-        try:
-            import numba
-            function.compile(tuple(numba.typeof(a) for a in args))
-        except Exception as err:  # noqa: BLE001 - any failure to build: numpy from now on
-            _broken.append(f"compilation failed ({type(err).__name__}: {err})")
-            warnings.warn(f"ancf_model: the compiled time loop failed to build, the "
-                          f"process runs the numpy path: {_broken[0]}", CompileWarning,
-                          stacklevel=4)
-            raise CompileFailed(_broken[0]) from None
-    _ready.add(function)
+    try:
+        import numba
+        function.compile(tuple(numba.typeof(a) for a in args))
+    except Exception as err:  # noqa: BLE001 - any failure to build: numpy from now on
+        _broken.append(f"compilation failed ({type(err).__name__}: {err})")
+        warnings.warn(f"ancf_model: the compiled time loop failed to build, the "
+                      f"process runs the numpy path: {_broken[0]}", CompileWarning,
+                      stacklevel=4)
+        raise CompileFailed(_broken[0]) from None
+    _ready.add((function, key))
     return function(*args)

@@ -10,10 +10,11 @@ factorization as the numpy path leaves them.
 """
 import numpy as np
 
+from ..elements.plate import PlateElement
 from ..loads import same_loads
 from ..solvers import linear
 from ..state import State
-from . import CompileFailed, call, kernel_package
+from . import CompileFailed, Uncovered, call, kernel_package
 
 beams = loop = None  # the kernel modules, bound by _bind (importing them imports numba)
 
@@ -26,6 +27,14 @@ def _bind():
         beams, loop = package.beams, package.loop
 
 _I = np.int64
+#: the elements of the beam kernels (:mod:`ancf_model.jit.kernels.beams`); the plate
+#: kernels (:mod:`ancf_model.jit.kernels.plates`) take every Kirchhoff PlateElement
+BEAMS = ("beam2d", "beam3d")
+
+
+def plate(model) -> bool:
+    """Whether the model's elements are Kirchhoff plates (rectangles or triangles)."""
+    return isinstance(model.element, PlateElement)
 
 
 def _floats(x):
@@ -37,14 +46,29 @@ def _ints(x):
 
 
 def element_arrays(model) -> tuple:
-    """``(G_dyn, G, element_index, dof_index, constants)`` of a beam model."""
+    """``(G_dyn, G, element_index, dof_index, constants)`` of a beam model; of a plate
+    model ``(mass, G, element_index, dof_index, constants)`` (see :func:`plate_arrays`)."""
     _bind()
     c = model.constants
+    if plate(model):
+        return plate_arrays(model)
     con = np.stack([_floats(np.broadcast_to(model.eps0 if k == "eps0" else model.k0
                                             if k == "k0" else c[k], model.w.shape))
                     for k in beams.CONSTANTS])
     return (_floats(model.G_dyn), _floats(model.G), _ints(model.element_index),
             _ints(model.dof_index), _floats(con))
+
+
+def plate_arrays(model) -> tuple:
+    """``(mass, G, element_index, dof_index, constants)`` of a Kirchhoff plate model:
+    ``mass`` (n_elements, m, m) the element mass matrices of one component
+    (``mass_elements`` is this times the 3 x 3 identity), ``constants``
+    (n_elements, n, N_ROWS, 3) as :mod:`ancf_model.jit.kernels.plates` reads them."""
+    c, ne = model.constants, model.n_elements
+    con = np.concatenate((c["dm_w"], c["db_w"], c["mu_dm_w"], c["mu_db_w"],
+                          model.eps0[:, :, None], model.k0[:, :, None]), axis=2)
+    return (_floats(model.mass_elements[:ne, 0::3, 0::3]), _floats(model.G),
+            _ints(model.element_index), _ints(model.dof_index), _floats(con))
 
 
 class CompiledFactor(linear.BandedFactor):
@@ -86,6 +110,8 @@ class CompiledSteps:
         _bind()
         mdl, self.stepper = stepper.model, stepper
         d = mdl.dim
+        #: the kind of model, for :func:`ancf_model.jit.call`: its loop's argument types
+        self.key = "plates" if plate(mdl) else "beams"
         self.cfg = _ints([d, beams.GREEN if mdl.strain == "green" else beams.ELASTIC_LINE,
                           mdl.constants["curved"], mdl.element.n_gauss,
                           mdl.constants["damped"], np.any(mdl.parts.c > 0.0),
@@ -122,7 +148,7 @@ class CompiledSteps:
         c = np.zeros_like(self.c)
         try:
             ok = call(loop.factorize, (self.cfg, fcfg, float(h), *self.elem, *self.prt,
-                                       *self.tan[:7], nodal, c))
+                                       *self.tan[:7], nodal, c), self.key)
         except CompileFailed as err:  # the numpy path from now on, as _compiled does
             st._jit, st.path, st.jit_reason = None, "numpy", str(err)
             ok = False
@@ -197,6 +223,10 @@ class CompiledSteps:
         steps are kept, :attr:`records` ``(t, q, v, work)`` of the last call.
         """
         st, ints, flts = self.stepper, self.ints, self.flts
+        if self.key == "plates":  # set_loads may have set a follower load since
+            reason = covered_loads(st.loading)
+            if reason:
+                raise Uncovered(reason)
         self.fcfg[:4] = self._coefficients(st.rho_inf)  # import_state may change rho_inf
         s, held = st.state, st.loading.held_dependent()
         if st._factor is not None and not same_loads(st._factor.loads, held):
@@ -218,7 +248,7 @@ class CompiledSteps:
         while True:
             code = call(loop.run, (self.cfg, self.fcfg, times, *self.elem, *self.prt,
                                    *self.tmap, *loads, *drive, *self.tan, *fac, *state,
-                                   *self.wk, *rec, ints, flts))
+                                   *self.wk, *rec, ints, flts), self.key)
             if code != loop.NEED_FACTOR:
                 break
             try:
@@ -303,12 +333,24 @@ class CompiledSteps:
 
 def covered(model, loading) -> str:
     """Why the compiled loop cannot run this model and loading ("" if it can)."""
-    if model.element.name not in ("beam2d", "beam3d"):
-        return f"{model.element.name} elements not compiled"
+    name = model.element.name
+    if name not in BEAMS and not plate(model):
+        return f"{name} elements not compiled"
     if model.linear_solver != "banded":
         return "sparse linear solver (SuperLU) not compiled"
-    if loading.pressure or loading.edge_moments:
-        return "pressure and edge moments not compiled"
+    reason = covered_loads(loading)
+    if reason:
+        return reason
     if model.n_red == 0:
         return "no free coordinates"
+    if plate(model) and (len(model.parts) or loading._torques_fn is not None
+                           or np.any(loading.torques)):
+        return f"point masses, springs and torques on {name} elements not compiled"
+    return ""
+
+
+def covered_loads(loading) -> str:
+    """Why the compiled loop cannot take these loads now ("" if it can)."""
+    if loading.pressure or loading.edge_moments:
+        return "pressure and edge moments not compiled"
     return ""

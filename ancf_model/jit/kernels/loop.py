@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from . import beams, parts, tangent
+from . import elements, parts, tangent
 from .options import JIT
 
 #: return codes of :func:`run`
@@ -60,14 +60,14 @@ def residual(cfg, elem, prt, nodal, vm, ext, torque, dependent, r, tmp, scratch)
     dim, n = cfg[C_DIM], cfg[C_NGAUSS]
     G_dyn, G, index, dof_index, con = elem
     r[:] = 0.0
-    beams.fused_force(dim, cfg[C_STRAIN], cfg[C_CURVED] != 0, n, G_dyn, index, dof_index,
-                      con, nodal, r, scratch)
+    elements.force(dim, cfg[C_STRAIN], cfg[C_CURVED] != 0, n, G_dyn, G, index, dof_index,
+                   con, nodal, r, scratch)
     vrows = vm.reshape(-1, dim)
     damped = cfg[C_DAMPED] != 0
     if damped and cfg[C_EDAMP] != 0:
         tmp[:] = 0.0
-        beams.damping_force(dim, cfg[C_STRAIN], n, G, index, dof_index, con, nodal, vrows,
-                            tmp)
+        elements.damping_force(dim, cfg[C_STRAIN], n, G, index, dof_index, con, nodal,
+                               vrows, tmp)
         r += tmp
     mass_nodes, masses, sp_nodes, others, anchors, k, c, rest, d0 = prt
     parts.point_masses(dim, mass_nodes, masses, nodal, r)

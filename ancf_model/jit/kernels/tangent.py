@@ -15,6 +15,9 @@ import math
 import numpy as np
 from numba import njit
 
+from numba.extending import overload
+
+from . import plates
 from .beams import ELASTIC_LINE, jacobian3d
 from .options import INLINE, JIT
 
@@ -206,6 +209,24 @@ def element_blocks(dim, strain, n, G, index, con, nodal, damping, blocks):
             element_matrix(G, el, n, dim, hp, g, t, ke)
 
 
+def matrices(dim, strain, n, G, index, con, nodal, damping, blocks):
+    """Element blocks of :func:`element_blocks` (beams) or :func:`plates.blocks`, chosen
+    by the constants' shape when numba compiles the caller (see :mod:`.elements`)."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(matrices, jit_options=JIT)
+def _matrices(dim, strain, n, G, index, con, nodal, damping, blocks):
+    if con.ndim == 3:
+        def beam(dim, strain, n, G, index, con, nodal, damping, blocks):
+            element_blocks(dim, strain, n, G, index, con, nodal, damping, blocks)
+        return beam
+
+    def plate(dim, strain, n, G, index, con, nodal, damping, blocks):
+        plates.blocks(G, index, con, nodal, damping, blocks)
+    return plate
+
+
 @njit(**JIT)
 def spring_blocks(dim, n_masses, sp_nodes, others, anchors, k, c, rest, nodal, damping,
                   blocks):
@@ -262,7 +283,7 @@ def reduced_blocks(law, elem, prt, tan, nodal, damping, out):
     G, index, con = elem[1], elem[2], elem[4]
     blocks = tan[4]
     if not damping or law[3] != 0:
-        element_blocks(dim, strain, n, G, index, con, nodal, damping, blocks)
+        matrices(dim, strain, n, G, index, con, nodal, damping, blocks)
     else:
         blocks[:G.shape[0]] = 0.0
     if blocks.shape[0] > G.shape[0]:
