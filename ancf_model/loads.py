@@ -296,6 +296,8 @@ class Loading:
         """
         v = self.held if values is None else values
         torques = v.torques if self._torques_fn is None else np.zeros_like(v.torques)
+        if not (torques.any() or v.pressure != 0.0 or self.edge_moments):
+            return None  # (what depends_on_q(out) says, without making out)
         out = NodalLoads(np.zeros_like(v.forces), torques, v.pressure,
                          np.zeros_like(v.edge_loads))
         return out if self.depends_on_q(out) else None

@@ -130,6 +130,10 @@ class CompiledSteps:
                    np.zeros(n), np.zeros((6 * mdl.element.n_gauss + 8) * d))
         self.ints, self.flts = np.zeros(loop.N_INTS, dtype=_I), np.zeros(5)
         self._packed = (None, None)
+        #: per-call constants: the coefficients' rho_inf, the unkept record buffers by
+        #: the number of targets, the (unused) LU arrays of a band Cholesky factor
+        self._rho_inf, self._unkept = None, {}
+        self._no_lu = (np.zeros((1, 1)), np.zeros(1, dtype=_I))
         self.no_drive = (_ints(mdl.prescribed_dofs), np.zeros((0, 0)), np.zeros((0, 0)),
                          np.zeros((0, 0)))
 
@@ -206,7 +210,7 @@ class CompiledSteps:
         """``(c, lu, piv)`` of the stepper's held factor and its kind (0: none); a band
         Cholesky factor is copied into the loop's ``c``."""
         f = self.stepper._factor
-        empty = (np.zeros((1, 1)), np.zeros(1, dtype=_I))
+        empty = self._no_lu
         if f is None:
             return (self.c, *empty), 0
         if f.cholesky:
@@ -227,7 +231,8 @@ class CompiledSteps:
             reason = covered_loads(st.loading)
             if reason:
                 raise Uncovered(reason)
-        self.fcfg[:4] = self._coefficients(st.rho_inf)  # import_state may change rho_inf
+        if st.rho_inf != self._rho_inf:  # import_state may change rho_inf
+            self.fcfg[:4], self._rho_inf = self._coefficients(st.rho_inf), st.rho_inf
         s, held = st.state, st.loading.held_dependent()
         if st._factor is not None and not same_loads(st._factor.loads, held):
             st._factor = None  # as GeneralizedAlpha._attempt: not the loads' stiffness now
@@ -263,7 +268,12 @@ class CompiledSteps:
 
     def _buffers(self, keep, n, n_dof):
         """``(keep, t, q, v, work)`` buffers of the compiled loop for ``n`` targets."""
-        flags = np.zeros(n, dtype=_I) if keep is None else _ints(keep[:n])
+        if keep is None:  # nothing kept: no row is written, the buffers can be shared
+            if n not in self._unkept:
+                self._unkept[n] = (np.zeros(n, dtype=_I), np.zeros(0), np.zeros((0, n_dof)),
+                                   np.zeros((0, n_dof)), np.zeros(0))
+            return self._unkept[n]
+        flags = _ints(keep[:n])
         m = int(flags.sum())
         return flags, np.zeros(m), np.zeros((m, n_dof)), np.zeros((m, n_dof)), np.zeros(m)
 
