@@ -161,9 +161,10 @@ def test_stats_say_which_path_ran_and_why_not_the_compiled_one():
     plate = am.rectangular_plate("plate48", length=1.0, width=1.0, thickness=0.01, nx=2,
                                  ny=2, youngs_modulus=2.1e11, poisson_ratio=0.3,
                                  density=7800.0, supports={"left": "clamped"})
-    res = am.simulate(plate, 2e-4, 1e-4, gravity=(0.0, 0.0, -9.81), pressure=10.0)
+    res = am.simulate(plate, 2e-4, 1e-4, gravity=(0.0, 0.0, -9.81),
+                      edge_moments={"right": 1.0})
     assert res.stats["path"] == "numpy"
-    assert res.stats["jit_reason"] == "pressure and edge moments not compiled"
+    assert res.stats["jit_reason"] == "edge moments not compiled"
     res = am.simulate(pendulum(), 2e-4, 1e-4, jit=False)
     assert (res.stats["path"], res.stats["jit_reason"]) == ("numpy", "jit=False")
     with am.jit.enabled(False):

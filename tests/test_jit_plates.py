@@ -2,7 +2,7 @@
 
 The numpy element kernels are the reference (their gradients and Hessians are
 checked by complex step in tests/test_elements.py and tests/test_plates.py).
-Kernel level: the compiled force, damping force and element matrices of
+Kernel level: the compiled force, damping force, pressure force and element matrices of
 plate48, plate36 and triangle27 agree with them to 1e-12 relative: the same
 formulas summed in another order differ by ~1e-15 (measured 1e-16 .. 7e-15),
 a wrong term by far more than 1e-12.  Loop level: tolerances and counters as in
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import ancf_model as am
-from ancf_model import assembly, system
+from ancf_model import assembly, plate_loads, system
 
 from test_jit import assert_same, both
 
@@ -42,7 +42,7 @@ def test_compiled_plate_kernels_equal_the_numpy_kernels(element):
     rng = np.random.default_rng(1)
     q = model.q0 + 0.05 * rng.standard_normal(model.n_dof)  # a large, general deformation
     v, acc = rng.standard_normal(model.n_dof), rng.standard_normal(model.n_dof)
-    mass, G, index, dofs, con = steps.element_arrays(model)
+    mass, G, index, dofs, con = steps.element_arrays(model)[:5]
     nodal = np.concatenate((q.reshape(-1, 3), acc.reshape(-1, 3)), axis=1)
 
     def close(got, ref, what):
@@ -55,6 +55,10 @@ def test_compiled_plate_kernels_equal_the_numpy_kernels(element):
     plates.damping_force(G, index, dofs, con, nodal, v.reshape(-1, 3), out)
     close(out, assembly.internal_force(model, q, v) - assembly.internal_force(model, q, None),
           "damping force")
+    out = np.zeros(model.n_dof)
+    plates.pressure_force(G, index, dofs, steps.element_arrays(model)[5], -70.0, nodal, out,
+                          1.0)
+    close(out, plate_loads.pressure_force(model, q, -70.0), "pressure force")
     n_e = model.element.element_dofs
     for damping, ref in ((False, system.stiffness_blocks), (True, system.damping_blocks)):
         blocks = np.zeros((model.n_elements, n_e, n_e))
@@ -67,7 +71,8 @@ def test_damped_plate_under_gravity_and_loads_agrees_with_the_numpy_path(element
     model = plate(element, damping=2e-3)
     forces = lambda t: {model.tip_node: (0.0, 0.5 * np.sin(200.0 * t), -2.0)}  # noqa: E731
     ref, jit = both(model, t_end=0.02, dt=1e-3, gravity=(0.0, 0.0, -9.81), rho_inf=0.8,
-                    forces=forces, edge_loads={"top": (0.0, 0.0, -3.0)}, save_every=3)
+                    forces=forces, edge_loads={"top": (0.0, 0.0, -3.0)}, pressure=-40.0,
+                    save_every=3)
     assert_same(ref, jit)
     assert ref.energies["work"][-1] != 0.0  # the loads did work
 
@@ -99,9 +104,9 @@ def test_a_failed_plate_step_fails_alike_and_keeps_the_state():
 
 
 def test_plate_features_left_to_numpy_say_so():
-    res = am.simulate(plate("plate48"), 2e-3, 1e-3, pressure=100.0)
+    res = am.simulate(plate("plate48"), 2e-3, 1e-3, edge_moments={"right": 2.0})
     assert (res.stats["path"], res.stats["jit_reason"]) == \
-        ("numpy", "pressure and edge moments not compiled")
+        ("numpy", "edge moments not compiled")
     wide = plate("plate48", nx=8, ny=8)
     assert wide.linear_solver == "sparse"  # the band is too wide for the banded Cholesky
     step = am.GeneralizedAlpha(wide)
@@ -109,19 +114,19 @@ def test_plate_features_left_to_numpy_say_so():
         ("numpy", "sparse linear solver (SuperLU) not compiled")
 
 
-def test_a_follower_pressure_set_while_running_moves_the_stepper_to_numpy():
+def test_a_follower_pressure_set_while_running_acts_on_the_compiled_path():
     model = plate("plate48")
     out = []
     for flag in (False, True):
         s = am.GeneralizedAlpha(model, h_max=1e-3, gravity=(0.0, 0.0, -9.81), jit=flag)
         assert s.step_to(0.003)
-        assert s.path == ("numba" if flag else "numpy")
-        s.set_loads(pressure=-50.0)  # the compiled loop has no follower pressure
+        s.set_loads(pressure=-50.0)  # a follower load: its load stiffness in the matrix
         assert s.step_to(0.006)
+        assert s.path == ("numba" if flag else "numpy")
         out.append(s)
-    assert (out[1].path, out[1].jit_reason) == \
-        ("numpy", "pressure and edge moments not compiled")
-    # the pressure acted on both (the same motion to round-off, module docstring)
+    # the pressure acted alike on both (the same motion to round-off, module docstring;
+    # without it the coordinates differ by 1.2e-5 m, 1e7 times the tolerance)
     scale = np.max(np.abs(out[0].state.q))
     np.testing.assert_allclose(out[1].state.q, out[0].state.q, rtol=0, atol=RTOL * scale)
-    assert out[1].n_newton == out[0].n_newton
+    for key in ("n_newton", "n_factorizations"):
+        assert getattr(out[1], key) == getattr(out[0], key), key

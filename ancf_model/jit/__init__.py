@@ -128,9 +128,9 @@ class CompileFailed(Exception):
 
 
 class Uncovered(CompileFailed):
-    """The loads set on a running stepper are not covered by the compiled loop (a plate's
-    follower pressure or edge moments): the stepper runs the numpy path from now on,
-    ``jit_reason`` says why."""
+    """The loads of a running stepper are not covered by the compiled loop (a plate's
+    edge moments): the stepper runs the numpy path from now on, ``jit_reason`` says
+    why."""
 
 
 def call(function, args, key=""):

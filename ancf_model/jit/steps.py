@@ -46,8 +46,9 @@ def _ints(x):
 
 
 def element_arrays(model) -> tuple:
-    """``(G_dyn, G, element_index, dof_index, constants)`` of a beam model; of a plate
-    model ``(mass, G, element_index, dof_index, constants)`` (see :func:`plate_arrays`)."""
+    """``(G_dyn, G, element_index, dof_index, constants, unused)`` of a beam model; of a
+    plate model ``(mass, G, element_index, dof_index, constants, S w)`` (see
+    :func:`plate_arrays`)."""
     _bind()
     c = model.constants
     if plate(model):
@@ -56,19 +57,22 @@ def element_arrays(model) -> tuple:
                                             if k == "k0" else c[k], model.w.shape))
                     for k in beams.CONSTANTS])
     return (_floats(model.G_dyn), _floats(model.G), _ints(model.element_index),
-            _ints(model.dof_index), _floats(con))
+            _ints(model.dof_index), _floats(con), np.zeros((1, 1, 1)))
 
 
 def plate_arrays(model) -> tuple:
-    """``(mass, G, element_index, dof_index, constants)`` of a Kirchhoff plate model:
+    """``(mass, G, element_index, dof_index, constants, S w)`` of a Kirchhoff plate model:
     ``mass`` (n_elements, m, m) the element mass matrices of one component
     (``mass_elements`` is this times the 3 x 3 identity), ``constants``
-    (n_elements, n, N_ROWS, 3) as :mod:`ancf_model.jit.kernels.plates` reads them."""
+    (n_elements, n, N_ROWS, 3) as :mod:`ancf_model.jit.kernels.plates` reads them, ``S w``
+    (n_elements, n, m) the shape functions times the parameter weights (the pressure's
+    quadrature, :func:`ancf_model.plate_loads.pressure_force`)."""
     c, ne = model.constants, model.n_elements
     con = np.concatenate((c["dm_w"], c["db_w"], c["mu_dm_w"], c["mu_db_w"],
                           model.eps0[:, :, None], model.k0[:, :, None]), axis=2)
+    sw = model.S * model.element.parameter_weights(model.mesh)[:, :, None]
     return (_floats(model.mass_elements[:ne, 0::3, 0::3]), _floats(model.G),
-            _ints(model.element_index), _ints(model.dof_index), _floats(con))
+            _ints(model.element_index), _ints(model.dof_index), _floats(con), _floats(sw))
 
 
 class CompiledFactor(linear.BandedFactor):
@@ -199,7 +203,8 @@ class CompiledSteps:
         tq = np.array([s.values.torques for s in steps], dtype=float).reshape(len(steps), -1)
         tq = tq.reshape(len(steps), self.stepper.model.n_nodes, -1)
         dep = _ints([s.dependent for s in steps])
-        return _floats(ext.reshape(-1, n)), _floats(applied), has, _floats(tq), dep
+        pressure = _floats([float(s.values.pressure) for s in steps])
+        return _floats(ext.reshape(-1, n)), _floats(applied), has, _floats(tq), dep, pressure
 
     def _drive(self, drives):
         if not drives:
@@ -227,7 +232,7 @@ class CompiledSteps:
         steps are kept, :attr:`records` ``(t, q, v, work)`` of the last call.
         """
         st, ints, flts = self.stepper, self.ints, self.flts
-        if self.key == "plates":  # set_loads may have set a follower load since
+        if self.key == "plates":  # (edge moments: fixed at construction today)
             reason = covered_loads(st.loading)
             if reason:
                 raise Uncovered(reason)
@@ -361,6 +366,6 @@ def covered(model, loading) -> str:
 
 def covered_loads(loading) -> str:
     """Why the compiled loop cannot take these loads now ("" if it can)."""
-    if loading.pressure or loading.edge_moments:
-        return "pressure and edge moments not compiled"
+    if loading.edge_moments:
+        return "edge moments not compiled"
     return ""

@@ -9,7 +9,7 @@ first runs.
 """
 from numba.extending import overload
 
-from . import beams, plates
+from . import beams, parts, plates
 from .options import JIT
 
 
@@ -21,6 +21,24 @@ def force(dim, strain, curved, n, dyn, G, index, dof_index, con, nodal, out, scr
 def damping_force(dim, strain, n, G, index, dof_index, con, nodal, vrows, out):
     """``out += C(q) v`` of every element (compiled only: see the module)."""
     raise NotImplementedError("compiled code only")
+
+
+def dependent_force(dim, torque, sw, pressure, G, index, dof_index, con, nodal, out, sign):
+    """``out += sign Q``: the q-dependent loads' force, the nodal torques' (beams) or the
+    follower pressure's (plates) (compiled only: see the module)."""
+    raise NotImplementedError("compiled code only")
+
+
+@overload(dependent_force, jit_options=JIT)
+def _dependent_force(dim, torque, sw, pressure, G, index, dof_index, con, nodal, out, sign):
+    if con.ndim == 3:
+        def beam(dim, torque, sw, pressure, G, index, dof_index, con, nodal, out, sign):
+            parts.torques(dim, torque, nodal, out, sign)
+        return beam
+
+    def plate(dim, torque, sw, pressure, G, index, dof_index, con, nodal, out, sign):
+        plates.pressure_force(G, index, dof_index, sw, pressure, nodal, out, sign)
+    return plate
 
 
 @overload(force, jit_options=JIT)

@@ -54,11 +54,11 @@ G_AM, G_AF, G_GAMMA, G_BETA, G_TOL, G_RATE = range(6)
 
 
 @njit(**JIT)
-def residual(cfg, elem, prt, nodal, vm, ext, torque, dependent, r, tmp, scratch):
+def residual(cfg, elem, prt, nodal, vm, ext, torque, pressure, dependent, r, tmp, scratch):
     """``r = M a + Q_int(q, v) - Q_ext`` at nodal rows ``[q | a]`` and velocities ``vm``
     (``scratch``: the element kernels' working memory)."""
     dim, n = cfg[C_DIM], cfg[C_NGAUSS]
-    G_dyn, G, index, dof_index, con = elem
+    G_dyn, G, index, dof_index, con, sw = elem
     r[:] = 0.0
     elements.force(dim, cfg[C_STRAIN], cfg[C_CURVED] != 0, n, G_dyn, G, index, dof_index,
                    con, nodal, r, scratch)
@@ -78,7 +78,8 @@ def residual(cfg, elem, prt, nodal, vm, ext, torque, dependent, r, tmp, scratch)
         r += tmp
     r -= ext
     if dependent:
-        parts.torques(dim, torque, nodal, r, -1.0)
+        elements.dependent_force(dim, torque, sw, pressure, G, index, dof_index, con, nodal,
+                                 r, -1.0)
 
 
 @njit(**JIT)
@@ -145,7 +146,7 @@ def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
     """The Newmark update of an accepted step and the work of the loads and drives."""
     q, v, a = state
     u, nodal, vm, pred, r, tmp = wk[0], wk[2], wk[3], wk[5], wk[6], wk[8]
-    ext, applied, has_applied, torque, dependent = loads
+    ext, applied, has_applied, torque, dependent, pressure = loads
     li = i if ext.shape[0] > 1 else 0
     for j in range(q.size):
         pred[j] += u[j]  # pred is now the total change of q
@@ -154,15 +155,17 @@ def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
         p, dq = drive[0], drive[1]
         for m in range(p.size):
             pred[p[m]] = dq[i, m] - q[p[m]]
-        residual(cfg, elem, prt, nodal, vm, ext[li], torque[li], dependent[li] != 0, r, tmp,
-                 wk[9])
+        residual(cfg, elem, prt, nodal, vm, ext[li], torque[li], pressure[li],
+                 dependent[li] != 0, r, tmp, wk[9])
         for m in range(p.size):
             work += r[p[m]] * pred[p[m]]
     if has_applied[li] != 0:
         work += np.dot(applied[li], pred)
     if dependent[li] != 0:
         tmp[:] = 0.0
-        parts.torques(cfg[C_DIM], torque[li], nodal, tmp, 1.0)
+        G_dyn, G, index, dof_index, con, sw = elem
+        elements.dependent_force(cfg[C_DIM], torque[li], sw, pressure[li], G, index,
+                                 dof_index, con, nodal, tmp, 1.0)
         work += np.dot(tmp, pred)
     gamma, beta = fcfg[G_GAMMA], fcfg[G_BETA]
     cq, cv = 1.0 / (beta * h * h), gamma / (beta * h)
@@ -208,15 +211,15 @@ def factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts) -> bool:
 @njit(**JIT)
 def newton(cfg, fcfg, h, i, elem, prt, tmap, loads, tan, fac, wk, ints, flts):
     """Iterate from the current counters; DONE when converged, else NEED_FACTOR/FAILED."""
-    ext, torque, dependent = loads[0], loads[3], loads[4]
+    ext, torque, dependent, pressure = loads[0], loads[3], loads[4], loads[5]
     li = i if ext.shape[0] > 1 else 0
     tol = fcfg[G_TOL]
     while ints[I_K] < cfg[C_MAXIT]:
         if ints[I_FACTOR] == 0 or abs(h - flts[F_FH]) > 1e-9 * h:
             if not factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts):
                 return NEED_FACTOR
-        residual(cfg, elem, prt, wk[2], wk[3], ext[li], torque[li], dependent[li] != 0,
-                 wk[6], wk[8], wk[9])
+        residual(cfg, elem, prt, wk[2], wk[3], ext[li], torque[li], pressure[li],
+                 dependent[li] != 0, wk[6], wk[8], wk[9])
         err = correct(cfg, fcfg, h, fac, tmap, ints, wk)
         ints[I_NEWTON] += 1
         ints[I_K] += 1
@@ -283,16 +286,17 @@ def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, tan, fac, state, wk, 
 
 
 @njit(**JIT)
-def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, mass_nodes, masses, sp_nodes,
-        others, anchors, k, c, rest, d0, free_rows, target, coef, ext, applied, has_applied,
-        torque, dependent, p, dq, dv, da, mass_band, band_sel, band_coef, band_flat, blocks,
+def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, sw, mass_nodes, masses,
+        sp_nodes, others, anchors, k, c, rest, d0, free_rows, target, coef, ext, applied,
+        has_applied, torque, dependent, pressure, p, dq, dv, da, mass_band, band_sel, band_coef, band_flat, blocks,
         kband, cband, prev_c, fac_q, prev_q, fac_c, fac_lu, fac_piv, q, v, a, u, base, nodal,
         vm, vm0, pred, r, z, tmp, scratch, keep, rec_t, rec_q, rec_v, rec_w, ints, flts):
     """:func:`steps` with its groups of arguments flattened (numba's dispatcher types
     arrays quickly, tuples slowly)."""
-    return steps(cfg, fcfg, times, (G_dyn, G, index, dof_index, con),
+    return steps(cfg, fcfg, times, (G_dyn, G, index, dof_index, con, sw),
                  (mass_nodes, masses, sp_nodes, others, anchors, k, c, rest, d0),
-                 (free_rows, target, coef), (ext, applied, has_applied, torque, dependent),
+                 (free_rows, target, coef),
+                 (ext, applied, has_applied, torque, dependent, pressure),
                  (p, dq, dv, da),
                  (mass_band, band_sel, band_coef, band_flat, blocks, kband, cband, prev_c,
                   fac_q, prev_q),
@@ -303,14 +307,14 @@ def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, mass_nodes, masses, s
 
 
 @njit(**JIT)
-def factorize(cfg, fcfg, h, G_dyn, G, index, dof_index, con, mass_nodes, masses, sp_nodes,
-              others, anchors, k, c, rest, d0, mass_band, band_sel, band_coef, band_flat,
-              blocks, kband, cband, nodal, fac_c) -> bool:
+def factorize(cfg, fcfg, h, G_dyn, G, index, dof_index, con, sw, mass_nodes, masses,
+              sp_nodes, others, anchors, k, c, rest, d0, mass_band, band_sel, band_coef,
+              band_flat, blocks, kband, cband, nodal, fac_c) -> bool:
     """The loop's factorization (:func:`factor`) of the iteration matrix at ``nodal``'s rows
     into ``fac_c``, alone (a stepper's state taken back); False as :func:`factor`."""
     law = (cfg[C_DIM], cfg[C_STRAIN], cfg[C_NGAUSS], cfg[C_EDAMP], cfg[C_DAMPED])
     tan = (mass_band, band_sel, band_coef, band_flat, blocks, kband, cband)
-    return (tangent.iteration_matrix(law, fcfg, h, (G_dyn, G, index, dof_index, con),
+    return (tangent.iteration_matrix(law, fcfg, h, (G_dyn, G, index, dof_index, con, sw),
                                      (mass_nodes, masses, sp_nodes, others, anchors, k, c,
                                       rest, d0), tan, nodal, fac_c)
             and parts.band_cholesky(fac_c))

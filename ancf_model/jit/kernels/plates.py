@@ -273,3 +273,34 @@ def blocks(G, index, con, nodal, damping, out):
                         for v in range(5):
                             s += G[el, v * n + g, i] * t[3 * v + d, col]
                         ke[3 * i + d, col] += s
+
+
+@njit(**JIT)
+def pressure_force(G, index, dof_index, sw, pressure, nodal, out, sign):
+    """``out += sign f_p``: the follower pressure's force ``int p S^T (r_x x r_y) dA``
+    (plate_loads.pressure_force) at the rows ``nodal[:, :3]``; ``sw`` (n_elements, n, m)
+    the shape functions times the parameter weights."""
+    if pressure == 0.0:
+        return
+    ne, m = G.shape[0], G.shape[2]
+    n = G.shape[1] // 5
+    e, a, nv = np.empty((m, 3)), np.empty((2, 3)), np.empty(3)
+    for el in range(ne):
+        for j in range(m):
+            for d in range(3):
+                e[j, d] = nodal[index[el, j], d]
+        fe = np.zeros((m, 3))
+        for g in range(n):
+            for v in range(2):
+                for d in range(3):
+                    s = 0.0
+                    for j in range(m):
+                        s += G[el, v * n + g, j] * e[j, d]
+                    a[v, d] = s
+            cross(a[0], a[1], nv)
+            for j in range(m):
+                for d in range(3):
+                    fe[j, d] += sw[el, g, j] * (pressure * nv[d])
+        for j in range(m):
+            for d in range(3):
+                out[dof_index[el, 3 * j + d]] += sign * fe[j, d]
