@@ -87,6 +87,7 @@ def peaks(t, x):
     return np.array(out).T
 
 
+@pytest.mark.usefixtures("time_loop_path")  # both paths (tests/conftest.py)
 def test_a_damped_mode_decays_at_the_rate_of_linear_theory():
     """Simply supported steel square, released from rest in its first mode (amplitude
     h / 100: linear).  C = mu K, so the mode is a damped oscillator with
@@ -126,6 +127,7 @@ def test_a_damped_mode_decays_at_the_rate_of_linear_theory():
     assert half == pytest.approx(np.pi / (omega * np.sqrt(1 - zeta**2)), rel=2e-3)
 
 
+@pytest.mark.usefixtures("time_loop_path")  # both paths (tests/conftest.py)
 def test_the_energy_lost_is_the_work_of_the_damping_forces():
     """A soft plate hanging from a pinned corner swings and bends under gravity, with
     large rotations and strain rates.  The damping power v . Q_d(q, v), integrated over

@@ -124,6 +124,7 @@ def free_plate(element="plate48"):
                                 youngs_modulus=1e7, poisson_ratio=0.3, density=1000.0)
 
 
+@pytest.mark.usefixtures("time_loop_path")  # both paths (tests/conftest.py)
 @pytest.mark.parametrize("element", ["plate48", "plate36", "triangle27"])
 def test_a_pressure_set_while_stepping_accelerates_a_free_plate_rigidly(element):
     """Uniform pressure on a free flat plate: a rigid translation along +n at p / (rho h);
@@ -138,6 +139,7 @@ def test_a_pressure_set_while_stepping_accelerates_a_free_plate_rigidly(element)
     np.testing.assert_allclose(z, 50.0 / (1000.0 * 0.02) * 0.02**2 / 2, rtol=1e-10)
 
 
+@pytest.mark.usefixtures("time_loop_path")  # both paths (tests/conftest.py)
 def test_edge_loads_set_while_stepping_give_the_momentum_of_their_resultant():
     """A free plate under a line load on its right edge: momentum F t (rho_inf = 1
     conserves the balance of linear momentum exactly), F = load x width."""

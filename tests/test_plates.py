@@ -155,6 +155,7 @@ def test_square_plate_frequencies(case, supports, modes):
         assert lam[mode - 1] == pytest.approx(ref[(f"lambda_{mode}", case)], rel=1e-2)
 
 
+@pytest.mark.usefixtures("time_loop_path")  # both paths (tests/conftest.py)
 def test_swinging_plate_conserves_energy():
     """A soft plate hanging from a pinned corner swings and bends under gravity."""
     model = am.rectangular_plate("plate48", length=0.6, width=0.3, thickness=0.01, nx=2, ny=2,
@@ -172,6 +173,7 @@ def test_swinging_plate_conserves_energy():
     assert worst < 3e-3 * peak
 
 
+@pytest.mark.usefixtures("time_loop_path")  # both paths (tests/conftest.py)
 def test_plate_pendulum_conserves_energy():
     """The plate pendulum of REFERENCE.md 4 (after Mikkola & Shabana 2003): 0.6 x 0.3 x
     0.01 m, rho = 7810, E = 1e5 Pa, nu = 0.3, the corner (0, 0) pinned (a spherical
