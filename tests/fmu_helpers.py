@@ -22,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import textwrap
+import threading
 from pathlib import Path
 
 TESTS = Path(__file__).resolve().parent
@@ -211,6 +212,16 @@ def block_repository_imports() -> None:
     sys.meta_path.insert(0, _RepositoryBlocker())
 
 
+#: fmpy's FMU2Slave constructor changes the process's working directory to the binary's
+#: folder while it loads the library, then back to the one it saw on entry
+#: (fmpy/fmi1.py).  Two threads doing that at once can leave the process in another
+#: instance's extraction folder, which is deleted when that instance is freed; the next
+#: FMU2Slave then fails in os.getcwd() with FileNotFoundError (seen once in CI,
+#: tests/test_fmu_standard.py, instances in threads).  So loading is serialized here; a
+#: host's threads still instantiate and step the instances concurrently.
+_LOADING = threading.Lock()
+
+
 class Fmu:
     """One FMU instance driven through fmpy's low-level FMI 2.0 API.
 
@@ -238,9 +249,10 @@ class Fmu:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier,
-                               instanceName=name)
+        with _LOADING:  # fmpy's library loading is not thread-safe (see _LOADING)
+            self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                                   modelIdentifier=self.md.coSimulation.modelIdentifier,
+                                   instanceName=name)
         self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
 
     def _log(self, env, name, status, category, message):
