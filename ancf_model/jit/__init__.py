@@ -127,12 +127,6 @@ class CompileFailed(Exception):
     """The compiled loop could not be built (raised once per process at most)."""
 
 
-class Uncovered(CompileFailed):
-    """The loads of a running stepper are not covered by the compiled loop (a plate's
-    edge moments): the stepper runs the numpy path from now on, ``jit_reason`` says
-    why."""
-
-
 def call(function, args, key=""):
     """``function(*args)``; on the first call in a process with ``key`` (the kind of
     model: its arguments' types), compile it for these arguments explicitly first.

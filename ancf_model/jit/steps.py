@@ -14,7 +14,7 @@ from ..elements.plate import PlateElement
 from ..loads import same_loads
 from ..solvers import linear
 from ..state import State
-from . import CompileFailed, Uncovered, call, kernel_package
+from . import CompileFailed, call, kernel_package
 
 beams = loop = None  # the kernel modules, bound by _bind (importing them imports numba)
 
@@ -232,10 +232,6 @@ class CompiledSteps:
         steps are kept, :attr:`records` ``(t, q, v, work)`` of the last call.
         """
         st, ints, flts = self.stepper, self.ints, self.flts
-        if self.key == "plates":  # (edge moments: fixed at construction today)
-            reason = covered_loads(st.loading)
-            if reason:
-                raise Uncovered(reason)
         if st.rho_inf != self._rho_inf:  # import_state may change rho_inf
             self.fcfg[:4], self._rho_inf = self._coefficients(st.rho_inf), st.rho_inf
         s, held = st.state, st.loading.held_dependent()
@@ -353,19 +349,11 @@ def covered(model, loading) -> str:
         return f"{name} elements not compiled"
     if model.linear_solver != "banded":
         return "sparse linear solver (SuperLU) not compiled"
-    reason = covered_loads(loading)
-    if reason:
-        return reason
+    if loading.edge_moments:  # (set when the Loading is made, never changed after)
+        return "edge moments not compiled"
     if model.n_red == 0:
         return "no free coordinates"
     if plate(model) and (len(model.parts) or loading._torques_fn is not None
                            or np.any(loading.torques)):
         return f"point masses, springs and torques on {name} elements not compiled"
-    return ""
-
-
-def covered_loads(loading) -> str:
-    """Why the compiled loop cannot take these loads now ("" if it can)."""
-    if loading.edge_moments:
-        return "edge moments not compiled"
     return ""

@@ -284,12 +284,12 @@ def pressure_force(G, index, dof_index, sw, pressure, nodal, out, sign):
         return
     ne, m = G.shape[0], G.shape[2]
     n = G.shape[1] // 5
-    e, a, nv = np.empty((m, 3)), np.empty((2, 3)), np.empty(3)
+    e, a, nv, fe = np.empty((m, 3)), np.empty((2, 3)), np.empty(3), np.empty((m, 3))
     for el in range(ne):
         for j in range(m):
             for d in range(3):
                 e[j, d] = nodal[index[el, j], d]
-        fe = np.zeros((m, 3))
+        fe[:, :] = 0.0
         for g in range(n):
             for v in range(2):
                 for d in range(3):
