@@ -44,7 +44,9 @@ def test_band_cholesky_equals_lapack_and_refuses_an_indefinite_matrix():
     np.testing.assert_allclose(c, ref, rtol=0, atol=RTOL * np.max(np.abs(ref)))
     b = rng.normal(size=n)
     x = b.copy()
-    parts.band_solve(c, x)
+    w = np.zeros((2, n, u + 1))
+    parts.solve_table(c, w)
+    parts.band_solve(w, x)
     np.testing.assert_allclose(a @ x, b, rtol=0, atol=1e-12 * np.max(np.abs(b)))
     bad = ab.copy()
     bad[u, n // 2] = -1.0  # a negative diagonal entry: not positive definite
@@ -126,3 +128,15 @@ def test_a_matrix_that_is_not_positive_definite_takes_the_numpy_lu_alike():
     # the two paths to round-off (tests/test_jit.py's tolerance and its reasons)
     np.testing.assert_allclose(res[1].q, res[0].q, rtol=0,
                                atol=RTOL * np.max(np.abs(res[0].q)))
+
+
+def test_the_beams_compiled_gauss_count_is_the_elements():
+    # fused_force compiles the beams' Gauss count as a literal (unrolled loops) and keeps
+    # a general branch for any other count: both give the same forces, so only this
+    # check tells that the beams still run the fast branch
+    from ancf_model.elements.base import N_GAUSS_AXIAL
+    assert kernel_package().beams.N_GAUSS == N_GAUSS_AXIAL
+    for element in ("beam2d", "beam3d"):
+        model = am.straight_beam(element, n_elements=2, length=1.0, youngs_modulus=1e9,
+                                 density=1e3, area=1e-4, second_moment=1e-9)
+        assert model.element.n_gauss == N_GAUSS_AXIAL

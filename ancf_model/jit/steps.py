@@ -46,9 +46,9 @@ def _ints(x):
 
 
 def element_arrays(model) -> tuple:
-    """``(G_dyn, G, element_index, dof_index, constants, unused)`` of a beam model; of a
-    plate model ``(mass, G, element_index, dof_index, constants, S w)`` (see
-    :func:`plate_arrays`)."""
+    """``(mass, G, element_index, dof_index, constants, unused)`` of a beam model, ``mass``
+    (n_elements, 4, 4) the element mass matrices of one component; of a plate model
+    ``(mass, G, element_index, dof_index, constants, S w)`` (see :func:`plate_arrays`)."""
     _bind()
     c = model.constants
     if plate(model):
@@ -56,7 +56,9 @@ def element_arrays(model) -> tuple:
     con = np.stack([_floats(np.broadcast_to(model.eps0 if k == "eps0" else model.k0
                                             if k == "k0" else c[k], model.w.shape))
                     for k in beams.CONSTANTS])
-    return (_floats(model.G_dyn), _floats(model.G), _ints(model.element_index),
+    d = model.dim
+    return (_floats(model.mass_elements[:model.n_elements, 0::d, 0::d]), _floats(model.G),
+            _ints(model.element_index),
             _ints(model.dof_index), _floats(con), np.zeros((1, 1, 1)))
 
 
@@ -126,12 +128,15 @@ class CompiledSteps:
         self.elem, self.prt = element_arrays(mdl), part_arrays(mdl)
         self.tan = tangent_arrays(stepper)
         self.c = np.zeros_like(self.tan[5])  # the factor the loop solves with
+        self.w = np.zeros((2, self.c.shape[1], self.c.shape[0]))  # its solve table
         rows = mdl.free_rows
         self.tmap = (_ints(rows), _ints(mdl.target), _floats(mdl.coef))
         n = mdl.n_dof
-        self.wk = (np.zeros(n), np.zeros((n // d, 2 * d)), np.zeros((n // d, 2 * d)),
-                   np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(mdl.n_red),
-                   np.zeros(n), np.zeros((6 * mdl.element.n_gauss + 8) * d))
+        vm = np.zeros(n)
+        self.wk = (np.zeros(n), np.zeros((n // d, 2 * d)), np.zeros((n // d, 2 * d)), vm,
+                   np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(mdl.n_red), np.zeros(n),
+                   np.zeros((3, max(2 * mdl.element.n_gauss, 4), 2 * d)),
+                   vm.reshape(n // d, d))  # the velocities' rows: a view of vm
         self.ints, self.flts = np.zeros(loop.N_INTS, dtype=_I), np.zeros(5)
         self._packed = (None, None)
         #: per-call constants: the coefficients' rho_inf, the unkept record buffers by
@@ -212,16 +217,17 @@ class CompiledSteps:
         return (self.no_drive[0], *(_floats([d[k] for d in drives]) for k in range(3)))
 
     def _factor_arrays(self):
-        """``(c, lu, piv)`` of the stepper's held factor and its kind (0: none); a band
-        Cholesky factor is copied into the loop's ``c``."""
+        """``(c, lu, piv, w)`` of the stepper's held factor and its kind (0: none); a band
+        Cholesky factor is copied into the loop's ``c`` (the loop makes its solve table
+        ``w``)."""
         f = self.stepper._factor
         empty = self._no_lu
         if f is None:
-            return (self.c, *empty), 0
+            return (self.c, *empty, self.w), 0
         if f.cholesky:
             self.c[:] = f._c
-            return (self.c, *empty), 1
-        return (self.c, _floats(f._lu[0]), _ints(f._lu[1])), 2
+            return (self.c, *empty, self.w), 1
+        return (self.c, _floats(f._lu[0]), _ints(f._lu[1]), self.w), 2
 
     def run(self, targets, keep=None) -> int:
         """Steps to each of ``targets`` (increasing times [s]) in turn.

@@ -6,8 +6,10 @@ for one element at a time (loops over the Gauss points instead of arrays
 over all of them): the fused force ``M acc + dU/dq`` (``hot_stack``) and
 the Kelvin-Voigt damping force.  Each kernel adds the element force
 ``G^T stack`` into the global vector at the element's DOFs, in element
-order, as :func:`ancf_model.assembly.scatter` sums.  The numpy kernels stay
-the reference; the two agree to round-off (tests/test_jit.py).
+order, as :func:`ancf_model.assembly.scatter` sums.  The inertia is the
+element mass matrix's ``M_e acc_e`` (the same quadrature as ``hot_stack``'s
+inertia rows, summed in another order).  The numpy kernels stay the
+reference; the two agree to round-off (tests/test_jit.py).
 
 ``con`` (8, n_elements, n_gauss) holds the law's constants of
 :meth:`BeamElement.constants` in the order of :data:`CONSTANTS`.
@@ -22,6 +24,8 @@ from .options import INLINE, JIT
 #: rows of the constants array ``con`` (keys of BeamElement.constants, then eps0, k0)
 CONSTANTS = ("ea_w", "ei_w2", "ea_w_one_eps0", "rho_a_w", "mu_ea_w", "mu_ei_w", "eps0", "k0")
 ELASTIC_LINE, GREEN = 0, 1
+#: the beams' Gauss points (``elements.base.N_GAUSS_AXIAL``): compiled with it a literal
+N_GAUSS = 5
 
 
 @njit(**INLINE)
@@ -57,7 +61,8 @@ def add_force(table, dof_index, el, stack, dim, out):
 
 @njit(**INLINE)
 def stack2d(x, con, el, n, strain, curved, st):
-    """Point stack of ``M acc + dU/dq`` of one planar element (beam2d.hot_stack)."""
+    """Point stack of ``dU/dq`` of one planar element (beam2d.hot_stack, the rows ``r'``
+    and ``r''``; the inertia is the element mass's, see :func:`fused_force`)."""
     for g in range(n):
         ax, ay, bx, by = x[g, 0], x[g, 1], x[n + g, 0], x[n + g, 1]
         norm = math.sqrt(ax * ax + ay * ay)  # numpy: hypot (|a| of a complex), 1 ulp apart
@@ -80,9 +85,6 @@ def stack2d(x, con, el, n, strain, curved, st):
         half = 0.5 * s2
         st[n + g, 0] = -(half * ay)
         st[n + g, 1] = half * ax
-        rho = con[3, el, g]
-        st[2 * n + g, 0] = rho * x[2 * n + g, 0]
-        st[2 * n + g, 1] = rho * x[2 * n + g, 1]
 
 
 @njit(**INLINE)
@@ -97,7 +99,8 @@ def axial3d(ax, ay, az, strain):
 
 @njit(**INLINE)
 def stack3d(x, con, el, n, strain, st):
-    """Point stack of ``M acc + dU/dq`` of one spatial element (beam3d.hot_stack)."""
+    """Point stack of ``dU/dq`` of one spatial element (beam3d.hot_stack, rows ``r'``,
+    ``r''``)."""
     p = 2.0 if strain == ELASTIC_LINE else 3.0
     for gq in range(n):
         a, b = x[gq, :3], x[n + gq, :3]
@@ -115,11 +118,9 @@ def stack3d(x, con, el, n, strain, st):
         f_d = -2.0 * d * gp
         w = 0.5 * con[1, el, gq] * (0.5 * psi1)
         axial = con[0, el, gq] * (eps - con[6, el, gq])
-        rho = con[3, el, gq]
         for c in range(3):
             st[gq, c] = axial * (fe * a[c]) + w * (f_g * (2.0 * a[c]) + f_d * b[c])
             st[n + gq, c] = w * (f_b * (2.0 * b[c]) + f_d * a[c])
-            st[2 * n + gq, c] = rho * x[2 * n + gq, c]
 
 
 @njit(**INLINE)
@@ -190,44 +191,73 @@ def damp3d(x, xv, con, el, n, strain, st):
 
 
 @njit(**INLINE)
-def dynamic_points(G_dyn, index, nodal, el, n, dim, e, x):
-    """``x = G_dyn @ e`` of one element: rows ``r'``, ``r''`` from the coordinates,
-    rows ``r`` from the accelerations only (``e``: gathered ``[q | acc]``, (4, 2 dim))."""
+def gather(index, nodal, el, width, e):
+    """``e[j, :width] = nodal[index[el, j], :width]``: one element's nodal rows."""
     for j in range(4):
         row = index[el, j]
-        for c in range(2 * dim):
+        for c in range(width):
             e[j, c] = nodal[row, c]
-    for r in range(3 * n):
-        off = 0 if r < 2 * n else dim
+
+
+@njit(**INLINE)
+def slopes(G, el, nr, dim, e, x):
+    """``x[:nr] = G[el] @ e[:, :dim]``: ``r'`` and ``r''`` at the points."""
+    for r in range(nr):
         for c in range(dim):
             s = 0.0
             for j in range(4):
-                s += G_dyn[el, r, j] * e[j, off + c]
+                s += G[el, r, j] * e[j, c]
             x[r, c] = s
 
 
+@njit(**INLINE)
+def add_elastic_inertia(G, mass, dof_index, el, nr, st, e, dim, out):
+    """``out[dofs] += G[el]^T st + M_e acc_e`` (``acc_e``: ``e[:, dim:2 dim]``)."""
+    for j in range(4):
+        for c in range(dim):
+            s = 0.0
+            for r in range(nr):
+                s += G[el, r, j] * st[r, c]
+            for k in range(4):
+                s += mass[el, j, k] * e[k, dim + c]
+            out[dof_index[el, j * dim + c]] += s
+
+
+@njit(**INLINE)
+def element_forces(dim, strain, curved, n, mass, G, index, dof_index, con, nodal, out,
+                   scratch):
+    """:func:`fused_force` with ``dim`` and ``n`` literals of the caller (the loops unroll)."""
+    x, st, e = scratch[0], scratch[1], scratch[2]
+    for el in range(G.shape[0]):
+        gather(index, nodal, el, 2 * dim, e)
+        slopes(G, el, 2 * n, dim, e, x)
+        if dim == 2:
+            stack2d(x, con, el, n, strain, curved, st)
+        else:
+            stack3d(x, con, el, n, strain, st)
+        add_elastic_inertia(G, mass, dof_index, el, 2 * n, st, e, dim, out)
+
+
 @njit(**JIT)
-def fused_force(dim, strain, curved, n, G_dyn, index, dof_index, con, nodal, out, scratch):
+def fused_force(dim, strain, curved, n, mass, G, index, dof_index, con, nodal, out, scratch):
     """``out += M acc + dU/dq`` of every element, nodal rows ``[q | acc]`` (2 n_nodes, 2 dim).
 
-    The stack rows: ``r'`` and ``r''`` at the ``n`` points (from ``q``), then ``r``
-    (from the accelerations: the mass term), as in :func:`beam2d.hot_stack`.
-    ``scratch`` (>= 6 n dim + 8 dim,) is working memory.
+    ``mass`` (n_elements, 4, 4): the element mass matrices of one component (the
+    inertia ``M_e acc_e``, constant in ANCF); ``G`` (n_elements, 2 n, 4): the rows ``r'``
+    and ``r''`` at the ``n`` points; ``scratch`` (3, >= 2 n, >= 2 dim) working memory.
     """
-    ne, m = G_dyn.shape[0], 3 * n * dim
-    x = scratch[:m].reshape(3 * n, dim)
-    st = scratch[m:2 * m].reshape(3 * n, dim)
-    e = scratch[2 * m:2 * m + 8 * dim].reshape(4, 2 * dim)
-    if dim == 2:  # the dimension a literal in each branch: the inlined loops unroll
-        for el in range(ne):
-            dynamic_points(G_dyn, index, nodal, el, n, 2, e, x)
-            stack2d(x, con, el, n, strain, curved, st)
-            add_force(G_dyn, dof_index, el, st, 2, out)
+    if dim == 2 and n == N_GAUSS:  # literals: the inlined loops unroll
+        element_forces(2, strain, curved, N_GAUSS, mass, G, index, dof_index, con, nodal,
+                       out, scratch)
+    elif dim == 2:
+        element_forces(2, strain, curved, n, mass, G, index, dof_index, con, nodal, out,
+                       scratch)
+    elif n == N_GAUSS:
+        element_forces(3, strain, curved, N_GAUSS, mass, G, index, dof_index, con, nodal,
+                       out, scratch)
     else:
-        for el in range(ne):
-            dynamic_points(G_dyn, index, nodal, el, n, 3, e, x)
-            stack3d(x, con, el, n, strain, st)
-            add_force(G_dyn, dof_index, el, st, 3, out)
+        element_forces(3, strain, curved, n, mass, G, index, dof_index, con, nodal, out,
+                       scratch)
 
 
 @njit(**JIT)

@@ -45,8 +45,8 @@ def _dependent_force(dim, torque, sw, pressure, G, index, dof_index, con, nodal,
 def _force(dim, strain, curved, n, dyn, G, index, dof_index, con, nodal, out, scratch):
     if con.ndim == 3:
         def beam(dim, strain, curved, n, dyn, G, index, dof_index, con, nodal, out, scratch):
-            beams.fused_force(dim, strain, curved, n, dyn, index, dof_index, con, nodal, out,
-                              scratch)
+            beams.fused_force(dim, strain, curved, n, dyn, G, index, dof_index, con, nodal,
+                              out, scratch)
         return beam
 
     def plate(dim, strain, curved, n, dyn, G, index, dof_index, con, nodal, out, scratch):

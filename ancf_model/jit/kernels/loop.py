@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from . import elements, parts, tangent
+from .borrow import borrowed
 from .options import JIT
 
 #: return codes of :func:`run`
@@ -54,15 +55,15 @@ G_AM, G_AF, G_GAMMA, G_BETA, G_TOL, G_RATE = range(6)
 
 
 @njit(**JIT)
-def residual(cfg, elem, prt, nodal, vm, ext, torque, pressure, dependent, r, tmp, scratch):
-    """``r = M a + Q_int(q, v) - Q_ext`` at nodal rows ``[q | a]`` and velocities ``vm``
-    (``scratch``: the element kernels' working memory)."""
+def residual(cfg, elem, prt, nodal, vrows, ext, torque, pressure, dependent, r, tmp,
+             scratch):
+    """``r = M a + Q_int(q, v) - Q_ext`` at nodal rows ``[q | a]`` and velocities ``vrows``
+    (n_nodes, dim) (``scratch``: the element kernels' working memory)."""
     dim, n = cfg[C_DIM], cfg[C_NGAUSS]
     G_dyn, G, index, dof_index, con, sw = elem
     r[:] = 0.0
     elements.force(dim, cfg[C_STRAIN], cfg[C_CURVED] != 0, n, G_dyn, G, index, dof_index,
                    con, nodal, r, scratch)
-    vrows = vm.reshape(-1, dim)
     damped = cfg[C_DAMPED] != 0
     if damped and cfg[C_EDAMP] != 0:
         tmp[:] = 0.0
@@ -118,7 +119,7 @@ def correct(cfg, fcfg, h, fac, tmap, ints, wk):
     for j in range(z.size):
         z[j] = -z[j]
     if ints[I_FACTOR] == 1:
-        parts.band_solve(fac[0], z)
+        parts.band_solve(fac[3], z)
     else:
         parts.lu_solve(fac[1], fac[2], z)
     parts.add_lifted(free_rows, target, coef, z, u)
@@ -145,9 +146,10 @@ def correct(cfg, fcfg, h, fac, tmap, ints, wk):
 def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
     """The Newmark update of an accepted step and the work of the loads and drives."""
     q, v, a = state
-    u, nodal, vm, pred, r, tmp = wk[0], wk[2], wk[3], wk[5], wk[6], wk[8]
+    u, nodal, pred, r, tmp = wk[0], wk[2], wk[5], wk[6], wk[8]
     ext, applied, has_applied, torque, dependent, pressure = loads
     li = i if ext.shape[0] > 1 else 0
+    vrows = wk[10]
     for j in range(q.size):
         pred[j] += u[j]  # pred is now the total change of q
     work = 0.0
@@ -155,7 +157,7 @@ def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
         p, dq = drive[0], drive[1]
         for m in range(p.size):
             pred[p[m]] = dq[i, m] - q[p[m]]
-        residual(cfg, elem, prt, nodal, vm, ext[li], torque[li], pressure[li],
+        residual(cfg, elem, prt, nodal, vrows, ext[li], torque[li], pressure[li],
                  dependent[li] != 0, r, tmp, wk[9])
         for m in range(p.size):
             work += r[p[m]] * pred[p[m]]
@@ -198,6 +200,7 @@ def factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts) -> bool:
     if not (tangent.iteration_matrix(law, fcfg, h, elem, prt, tan, nodal, c)
             and parts.band_cholesky(c)):
         return False
+    parts.solve_table(c, fac[3])
     dim = cfg[C_DIM]
     for row in range(nodal.shape[0]):
         for x in range(dim):
@@ -218,7 +221,7 @@ def newton(cfg, fcfg, h, i, elem, prt, tmap, loads, tan, fac, wk, ints, flts):
         if ints[I_FACTOR] == 0 or abs(h - flts[F_FH]) > 1e-9 * h:
             if not factor(cfg, fcfg, h, i, elem, prt, tan, fac, wk, ints, flts):
                 return NEED_FACTOR
-        residual(cfg, elem, prt, wk[2], wk[3], ext[li], torque[li], pressure[li],
+        residual(cfg, elem, prt, wk[2], wk[10], ext[li], torque[li], pressure[li],
                  dependent[li] != 0, wk[6], wk[8], wk[9])
         err = correct(cfg, fcfg, h, fac, tmap, ints, wk)
         ints[I_NEWTON] += 1
@@ -264,6 +267,8 @@ def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, tan, fac, state, wk, 
     ``rec = (keep, t, q, v, work)``: the states after the steps ``i`` with ``keep[i]``
     are written to the next rows of ``t, q, v, work`` (the output of a simulation).
     """
+    if ints[I_FACTOR] == 1:  # a band factor from the caller: its table
+        parts.solve_table(fac[0], fac[3])
     while ints[I_STEP] < times.size:
         i = ints[I_STEP]
         h = times[i] - flts[F_T]
@@ -288,22 +293,27 @@ def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, tan, fac, state, wk, 
 @njit(**JIT)
 def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, sw, mass_nodes, masses,
         sp_nodes, others, anchors, k, c, rest, d0, free_rows, target, coef, ext, applied,
-        has_applied, torque, dependent, pressure, p, dq, dv, da, mass_band, band_sel, band_coef, band_flat, blocks,
-        kband, cband, prev_c, fac_q, prev_q, fac_c, fac_lu, fac_piv, q, v, a, u, base, nodal,
-        vm, vm0, pred, r, z, tmp, scratch, keep, rec_t, rec_q, rec_v, rec_w, ints, flts):
+        has_applied, torque, dependent, pressure, p, dq, dv, da, mass_band, band_sel,
+        band_coef, band_flat, blocks, kband, cband, prev_c, fac_q, prev_q, fac_c, fac_lu,
+        fac_piv, fac_w, q, v, a, u, base, nodal, vm, vm0, pred, r, z, tmp, scratch, vrows,
+        keep, rec_t, rec_q, rec_v, rec_w, ints, flts):
     """:func:`steps` with its groups of arguments flattened (numba's dispatcher types
-    arrays quickly, tuples slowly)."""
-    return steps(cfg, fcfg, times, (G_dyn, G, index, dof_index, con, sw),
-                 (mass_nodes, masses, sp_nodes, others, anchors, k, c, rest, d0),
-                 (free_rows, target, coef),
-                 (ext, applied, has_applied, torque, dependent, pressure),
-                 (p, dq, dv, da),
-                 (mass_band, band_sel, band_coef, band_flat, blocks, kband, cband, prev_c,
-                  fac_q, prev_q),
-                 (fac_c, fac_lu, fac_piv), (q, v, a),
-                 (u, base, nodal, vm, vm0, pred, r, z, tmp, scratch),
-                 (keep, rec_t, rec_q, rec_v, rec_w),
-                 ints, flts)
+    arrays quickly, tuples slowly), on borrowed views of them (:mod:`.borrow`)."""
+    b = borrowed
+    return steps(b(cfg), b(fcfg), b(times),
+                 (b(G_dyn), b(G), b(index), b(dof_index), b(con), b(sw)),
+                 (b(mass_nodes), b(masses), b(sp_nodes), b(others), b(anchors), b(k), b(c),
+                  b(rest), b(d0)),
+                 (b(free_rows), b(target), b(coef)),
+                 (b(ext), b(applied), b(has_applied), b(torque), b(dependent), b(pressure)),
+                 (b(p), b(dq), b(dv), b(da)),
+                 (b(mass_band), b(band_sel), b(band_coef), b(band_flat), b(blocks), b(kband),
+                  b(cband), b(prev_c), b(fac_q), b(prev_q)),
+                 (b(fac_c), b(fac_lu), b(fac_piv), b(fac_w)), (b(q), b(v), b(a)),
+                 (b(u), b(base), b(nodal), b(vm), b(vm0), b(pred), b(r), b(z), b(tmp),
+                  b(scratch), b(vrows)),
+                 (b(keep), b(rec_t), b(rec_q), b(rec_v), b(rec_w)),
+                 b(ints), b(flts))
 
 
 @njit(**JIT)

@@ -129,20 +129,38 @@ def band_cholesky(ab) -> bool:
 
 
 @njit(**JIT)
-def band_solve(c, b):
-    """Solve ``U^T U x = b`` in place, ``U`` in LAPACK upper band storage (dpbtrs)."""
+def solve_table(c, w):
+    """The table of :func:`band_solve` of the factor ``U`` in LAPACK upper band storage
+    ``c`` (u + 1, n): ``w[0, j, m] = U[j, j + m]`` (row ``j``), ``w[1, j, m] =
+    U[j - m, j]`` (column ``j``), zero outside ``U``, and ``w[:, j, 0] = 1 / U[j, j]``;
+    ``w`` (2, n, u + 1)."""
     kd, n = c.shape[0] - 1, c.shape[1]
-    for j in range(n):  # U^T y = b: dtbsv's sums in its order, each y_j sent on at once
-        b[j] = b[j] / c[kd, j]  # (the dependency chain: one update per y_j, not kd)
-        t = b[j]
+    for j in range(n):
+        w[0, j, 0] = w[1, j, 0] = 1.0 / c[kd, j]
+        for m in range(1, kd + 1):
+            w[0, j, m] = c[kd - m, j + m] if j + m < n else 0.0
+            w[1, j, m] = c[kd - m, j] if j >= m else 0.0
+
+
+@njit(**JIT)
+def band_solve(w, b):
+    """Solve ``U^T U x = b`` in place with the table ``w`` of :func:`solve_table`.
+
+    Both substitutions send each new unknown on at once (the dependency chain: one
+    multiply and one update per unknown) and multiply by the diagonal's reciprocals:
+    within a few ulp of LAPACK's ``dpbtrs``, which divides.
+    """
+    n, kd = w.shape[1], w.shape[2] - 1
+    for j in range(n):  # U^T y = b
+        t = b[j] * w[0, j, 0]
+        b[j] = t
         for m in range(1, min(kd, n - 1 - j) + 1):
-            b[j + m] -= c[kd - m, j + m] * t
+            b[j + m] -= w[0, j, m] * t
     for j in range(n - 1, -1, -1):  # U x = y
-        if b[j] != 0.0:
-            b[j] /= c[kd, j]
-            t = b[j]
-            for i in range(j - 1, max(0, j - kd) - 1, -1):
-                b[i] -= t * c[kd + i - j, j]
+        t = b[j] * w[1, j, 0]
+        b[j] = t
+        for m in range(1, min(kd, j) + 1):
+            b[j - m] -= t * w[1, j, m]
 
 
 @njit(**JIT)
