@@ -67,8 +67,9 @@ def test_falling_pendulum_agrees_with_the_numpy_path(element, strain):
     assert drift < 1e-6 * 5540.0 * 0.0018 * 1.2 * 9.81 * 0.6
 
 
+@pytest.mark.parametrize("strain", ["elastic-line", "green"])
 @pytest.mark.parametrize("element", ["beam2d", "beam3d"])
-def test_damped_curved_beam_with_forces_torques_and_parts_agrees(element):
+def test_damped_curved_beam_with_forces_torques_and_parts_agrees(element, strain):
     dim = 2 if element == "beam2d" else 3
     s = np.linspace(0.0, 0.5 * np.pi, 5)
     pos = np.zeros((5, dim))
@@ -80,7 +81,7 @@ def test_damped_curved_beam_with_forces_torques_and_parts_agrees(element):
     with pytest.warns(am.CurvedReferenceWarning) if dim == 3 else _nothing():
         model = am.beam_from_nodes(element, pos, slo, youngs_modulus=1e7, density=2000.0,
                                    area=1e-3, second_moment=1e-8, damping=1e-3,
-                                   attachments=parts, root="clamped")
+                                   attachments=parts, root="clamped", strain=strain)
     force = np.zeros(dim)
     force[-1] = 0.4
     torque = 0.05 if dim == 2 else np.array([0.0, 0.02, 0.05])

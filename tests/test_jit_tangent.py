@@ -28,10 +28,11 @@ def _band(a, u):
     return ab
 
 
-def test_band_cholesky_equals_lapack_and_refuses_an_indefinite_matrix():
+@pytest.mark.parametrize("u", [7, 11, 5])  # the beams' bands (compiled literals), another
+def test_band_cholesky_equals_lapack_and_refuses_an_indefinite_matrix(u):
     parts = kernel_package().parts
     rng = np.random.default_rng(3)
-    n, u = 40, 7
+    n = 40
     a = rng.normal(size=(n, n)) * (np.abs(np.subtract.outer(range(n), range(n))) <= u)
     a = a + a.T
     a += np.diag(np.sum(np.abs(a), axis=1) + 1.0)  # diagonally dominant: SPD, band u

@@ -88,6 +88,13 @@ def stack2d(x, con, el, n, strain, curved, st):
 
 
 @njit(**INLINE)
+def inverse_power(g, strain):
+    """``g ** -(p / 2)`` of the curvature's norm power ``p`` (2: elastic line, 3: Green)
+    without ``pow`` (a few times slower): within 2 ulp of numpy's power."""
+    return 1.0 / g if strain == ELASTIC_LINE else 1.0 / (g * math.sqrt(g))
+
+
+@njit(**INLINE)
 def axial3d(ax, ay, az, strain):
     """Axial strain and the factor of its gradient ``grad = f a`` (base.axial_strain)."""
     g = ax * ax + ay * ay + az * az
@@ -108,7 +115,8 @@ def stack3d(x, con, el, n, strain, st):
         g = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
         beta = b[0] * b[0] + b[1] * b[1] + b[2] * b[2]
         d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-        gp = g ** (-p)
+        h = inverse_power(g, strain)
+        gp = h * h  # g ** -p
         k0 = con[7, el, gq]
         psi1 = 1.0
         if k0 != 0.0:
@@ -131,7 +139,7 @@ def damp2d(x, xv, con, el, n, strain, st):
         ax, ay, bx, by = x[g, 0], x[g, 1], x[n + g, 0], x[n + g, 1]
         gg = ax * ax + ay * ay
         fe = 2.0 * (0.5 / math.sqrt(gg)) if strain == ELASTIC_LINE else 1.0
-        h = gg ** (-0.5 * p)
+        h = inverse_power(gg, strain)
         h1 = -0.5 * p * h / gg
         c = ax * by - ay * bx
         k = (h * by + 2.0 * c * h1 * ax, h * -bx + 2.0 * c * h1 * ay, h * -ay, h * ax)
@@ -171,7 +179,7 @@ def damp3d(x, xv, con, el, n, strain, st):
         a, b, va, vb = x[gq, :3], x[n + gq, :3], xv[gq, :3], xv[n + gq, :3]
         _, fe = axial3d(a[0], a[1], a[2], strain)
         g = a[0] * a[0] + a[1] * a[1] + a[2] * a[2]
-        h = g ** (-0.5 * p)
+        h = inverse_power(g, strain)
         h1 = -0.5 * p * h / g
         jacobian3d(a, b, h, h1, jac)
         e_dot = fe * (a[0] * va[0] + a[1] * va[1] + a[2] * va[2])

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .options import JIT
+from .options import INLINE, JIT
 
 
 @njit(**JIT)
@@ -142,25 +142,46 @@ def solve_table(c, w):
             w[1, j, m] = c[kd - m, j] if j >= m else 0.0
 
 
+@njit(**INLINE)
+def substitutions(w, b, kd):
+    """:func:`band_solve` with the band ``kd`` a literal of the caller (unrolled loops)."""
+    n = w.shape[1]
+    for j in range(n):  # U^T y = b
+        t = b[j] * w[0, j, 0]
+        b[j] = t
+        if j < n - kd:
+            for m in range(1, kd + 1):
+                b[j + m] -= w[0, j, m] * t
+        else:
+            for m in range(1, n - j):
+                b[j + m] -= w[0, j, m] * t
+    for j in range(n - 1, -1, -1):  # U x = y
+        t = b[j] * w[1, j, 0]
+        b[j] = t
+        if j >= kd:
+            for m in range(1, kd + 1):
+                b[j - m] -= t * w[1, j, m]
+        else:
+            for m in range(1, j + 1):
+                b[j - m] -= t * w[1, j, m]
+
+
 @njit(**JIT)
 def band_solve(w, b):
     """Solve ``U^T U x = b`` in place with the table ``w`` of :func:`solve_table`.
 
     Both substitutions send each new unknown on at once (the dependency chain: one
     multiply and one update per unknown) and multiply by the diagonal's reciprocals:
-    within a few ulp of LAPACK's ``dpbtrs``, which divides.
+    within a few ulp of LAPACK's ``dpbtrs``, which divides.  The beams' bands (7 in
+    2D, 11 in 3D) are compiled as literals.
     """
-    n, kd = w.shape[1], w.shape[2] - 1
-    for j in range(n):  # U^T y = b
-        t = b[j] * w[0, j, 0]
-        b[j] = t
-        for m in range(1, min(kd, n - 1 - j) + 1):
-            b[j + m] -= w[0, j, m] * t
-    for j in range(n - 1, -1, -1):  # U x = y
-        t = b[j] * w[1, j, 0]
-        b[j] = t
-        for m in range(1, min(kd, j) + 1):
-            b[j - m] -= t * w[1, j, m]
+    kd = w.shape[2] - 1
+    if kd == 7:
+        substitutions(w, b, 7)
+    elif kd == 11:
+        substitutions(w, b, 11)
+    else:
+        substitutions(w, b, kd)
 
 
 @njit(**JIT)
