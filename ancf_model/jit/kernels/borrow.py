@@ -3,10 +3,13 @@
 Every compiled function increments the reference count of each array it is
 passed (those inside tuples too) when it starts and decrements it when it
 returns, with an atomic add on the array's memory record.  The loop's
-functions take tens of arrays each, tens of times a step: Linux ``perf``
-put about a fifth of a short step's time on those atomics.  A view made by
+functions take tens of arrays each, tens of times a step.  A view made by
 :func:`borrowed` has no memory record (a null ``meminfo``, as the arrays of
 ``numba.carray``), so numba's reference counting of it is a null test.
+(Linux ``perf`` had put about a fifth of a short step's samples on those
+atomics; with the views their share fell to 4 %, but the time per step did
+not change measurably on its own: the atomics' cost was mostly hidden behind
+the arithmetic.  The other changes of that commit made the step faster.)
 
 The views must not outlive their arrays: :func:`~.loop.run` makes them from
 its own arguments, which its caller holds for the whole call, and returns

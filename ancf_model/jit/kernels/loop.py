@@ -60,9 +60,9 @@ def residual(cfg, elem, prt, nodal, vrows, ext, torque, pressure, dependent, r, 
     """``r = M a + Q_int(q, v) - Q_ext`` at nodal rows ``[q | a]`` and velocities ``vrows``
     (n_nodes, dim) (``scratch``: the element kernels' working memory)."""
     dim, n = cfg[C_DIM], cfg[C_NGAUSS]
-    G_dyn, G, index, dof_index, con, sw = elem
+    mass_e, G, index, dof_index, con, sw = elem
     r[:] = 0.0
-    elements.force(dim, cfg[C_STRAIN], cfg[C_CURVED] != 0, n, G_dyn, G, index, dof_index,
+    elements.force(dim, cfg[C_STRAIN], cfg[C_CURVED] != 0, n, mass_e, G, index, dof_index,
                    con, nodal, r, scratch)
     damped = cfg[C_DAMPED] != 0
     if damped and cfg[C_EDAMP] != 0:
@@ -165,7 +165,7 @@ def accept(cfg, fcfg, h, i, elem, prt, tmap, loads, drive, state, wk, flts):
         work += np.dot(applied[li], pred)
     if dependent[li] != 0:
         tmp[:] = 0.0
-        G_dyn, G, index, dof_index, con, sw = elem
+        _, G, index, dof_index, con, sw = elem
         elements.dependent_force(cfg[C_DIM], torque[li], sw, pressure[li], G, index,
                                  dof_index, con, nodal, tmp, 1.0)
         work += np.dot(tmp, pred)
@@ -291,17 +291,18 @@ def steps(cfg, fcfg, times, elem, prt, tmap, loads, drive, tan, fac, state, wk, 
 
 
 @njit(**JIT)
-def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, sw, mass_nodes, masses,
+def run(cfg, fcfg, times, mass_e, G, index, dof_index, con, sw, mass_nodes, masses,
         sp_nodes, others, anchors, k, c, rest, d0, free_rows, target, coef, ext, applied,
         has_applied, torque, dependent, pressure, p, dq, dv, da, mass_band, band_sel,
         band_coef, band_flat, blocks, kband, cband, prev_c, fac_q, prev_q, fac_c, fac_lu,
         fac_piv, fac_w, q, v, a, u, base, nodal, vm, vm0, pred, r, z, tmp, scratch, vrows,
         keep, rec_t, rec_q, rec_v, rec_w, ints, flts):
     """:func:`steps` with its groups of arguments flattened (numba's dispatcher types
-    arrays quickly, tuples slowly), on borrowed views of them (:mod:`.borrow`)."""
+    arrays quickly, tuples slowly), on borrowed views of them (:mod:`.borrow`).
+    ``mass_e`` (n_elements, m, m): the element mass matrices of one component."""
     b = borrowed
     return steps(b(cfg), b(fcfg), b(times),
-                 (b(G_dyn), b(G), b(index), b(dof_index), b(con), b(sw)),
+                 (b(mass_e), b(G), b(index), b(dof_index), b(con), b(sw)),
                  (b(mass_nodes), b(masses), b(sp_nodes), b(others), b(anchors), b(k), b(c),
                   b(rest), b(d0)),
                  (b(free_rows), b(target), b(coef)),
@@ -317,14 +318,14 @@ def run(cfg, fcfg, times, G_dyn, G, index, dof_index, con, sw, mass_nodes, masse
 
 
 @njit(**JIT)
-def factorize(cfg, fcfg, h, G_dyn, G, index, dof_index, con, sw, mass_nodes, masses,
+def factorize(cfg, fcfg, h, mass_e, G, index, dof_index, con, sw, mass_nodes, masses,
               sp_nodes, others, anchors, k, c, rest, d0, mass_band, band_sel, band_coef,
               band_flat, blocks, kband, cband, nodal, fac_c) -> bool:
     """The loop's factorization (:func:`factor`) of the iteration matrix at ``nodal``'s rows
     into ``fac_c``, alone (a stepper's state taken back); False as :func:`factor`."""
     law = (cfg[C_DIM], cfg[C_STRAIN], cfg[C_NGAUSS], cfg[C_EDAMP], cfg[C_DAMPED])
     tan = (mass_band, band_sel, band_coef, band_flat, blocks, kband, cband)
-    return (tangent.iteration_matrix(law, fcfg, h, (G_dyn, G, index, dof_index, con, sw),
+    return (tangent.iteration_matrix(law, fcfg, h, (mass_e, G, index, dof_index, con, sw),
                                      (mass_nodes, masses, sp_nodes, others, anchors, k, c,
                                       rest, d0), tan, nodal, fac_c)
             and parts.band_cholesky(fac_c))
