@@ -45,6 +45,13 @@ def _ints(x):
     return np.ascontiguousarray(x, dtype=_I)
 
 
+def component_mass(model) -> np.ndarray:
+    """The element mass matrices of one component (n_elements, m, m): ``mass_elements``
+    is this times the ``dim`` x ``dim`` identity, for beams and plates alike."""
+    d = model.dim
+    return _floats(model.mass_elements[:model.n_elements, 0::d, 0::d])
+
+
 def element_arrays(model) -> tuple:
     """``(mass, G, element_index, dof_index, constants, unused)`` of a beam model, ``mass``
     (n_elements, 4, 4) the element mass matrices of one component; of a plate model
@@ -56,24 +63,22 @@ def element_arrays(model) -> tuple:
     con = np.stack([_floats(np.broadcast_to(model.eps0 if k == "eps0" else model.k0
                                             if k == "k0" else c[k], model.w.shape))
                     for k in beams.CONSTANTS])
-    d = model.dim
-    return (_floats(model.mass_elements[:model.n_elements, 0::d, 0::d]), _floats(model.G),
-            _ints(model.element_index),
+    return (component_mass(model), _floats(model.G), _ints(model.element_index),
             _ints(model.dof_index), _floats(con), np.zeros((1, 1, 1)))
 
 
 def plate_arrays(model) -> tuple:
     """``(mass, G, element_index, dof_index, constants, S w)`` of a Kirchhoff plate model:
     ``mass`` (n_elements, m, m) the element mass matrices of one component
-    (``mass_elements`` is this times the 3 x 3 identity), ``constants``
+    (:func:`component_mass`), ``constants``
     (n_elements, n, N_ROWS, 3) as :mod:`ancf_model.jit.kernels.plates` reads them, ``S w``
     (n_elements, n, m) the shape functions times the parameter weights (the pressure's
     quadrature, :func:`ancf_model.plate_loads.pressure_force`)."""
-    c, ne = model.constants, model.n_elements
+    c = model.constants
     con = np.concatenate((c["dm_w"], c["db_w"], c["mu_dm_w"], c["mu_db_w"],
                           model.eps0[:, :, None], model.k0[:, :, None]), axis=2)
     sw = model.S * model.element.parameter_weights(model.mesh)[:, :, None]
-    return (_floats(model.mass_elements[:ne, 0::3, 0::3]), _floats(model.G),
+    return (component_mass(model), _floats(model.G),
             _ints(model.element_index), _ints(model.dof_index), _floats(con), _floats(sw))
 
 
